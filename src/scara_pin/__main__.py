@@ -1,0 +1,5 @@
+"""Run the ``scara-pin`` command: ``python -m scara_pin``."""
+
+from .cli import main
+
+raise SystemExit(main())

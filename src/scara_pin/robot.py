@@ -1,0 +1,194 @@
+"""The thesis arm as a Pinocchio model, with motor inertia, friction and batched dynamics.
+
+Pinocchio's CRBA / RNEA / ABA include ``model.armature``, set here to N²J (thesis eq.
+A.43); URDF cannot express it. Pinocchio ignores URDF ``<dynamics>`` friction, so friction
+(eq. A.45, corrected) is added to RNEA's torque and subtracted before ABA. The equation of
+motion is thesis eq. (2.51): (D(q) + J) q̈ + C(q, q̇) q̇ + f(q̇) + g(q) = τ.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from . import closed_form
+from .arrays import as_joint_array
+from .exceptions import ParameterError, StateError
+from .parameters import ScaraParameters
+from .urdf_io import pinocchio_model, read_urdf
+
+__all__ = ["Robot", "load_robot"]
+
+Array = NDArray[np.float64]
+
+
+class Robot:
+    """Pinocchio model and workspace of the thesis SCARA arm.
+
+    Build it with :func:`load_robot`. Every dynamics method accepts a single state of shape
+    ``(3,)`` or a batch ``(B, 3)`` and returns the matching shape.
+
+    Attributes
+    ----------
+    model : pinocchio.Model
+        Immutable description (armature N²J, gravity -g0 along z).
+    data : pinocchio.Data
+        Mutable workspace of ``model``; methods overwrite it.
+    params : ScaraParameters
+        The parameters the model was built from (or read from the URDF with yourdfpy).
+    urdf_text : str
+        The URDF the model was built from.
+    urdf_path : pathlib.Path or None
+        The file it was read from, or ``None`` when built from ``params``.
+    """
+
+    def __init__(self, model: Any, params: ScaraParameters, urdf_text: str, urdf_path: Path | None) -> None:
+        self.model = model
+        self.data = model.createData()
+        self.params = params
+        self.urdf_text = urdf_text
+        self.urdf_path = urdf_path
+        self.joint_names: tuple[str, ...] = tuple(model.names[1:])
+
+    def __repr__(self) -> str:
+        src = str(self.urdf_path) if self.urdf_path is not None else "ScaraParameters"
+        return f"Robot(nq={self.model.nq}, joints={list(self.joint_names)}, source={src!r})"
+
+    @property
+    def effort_limit(self) -> Array:
+        """Joint effort limits in [N·m, N·m, N] from the URDF."""
+        return np.array(self.model.effortLimit, dtype=np.float64)
+
+    @property
+    def velocity_limit(self) -> Array:
+        """Joint speed limits in [rad/s, rad/s, m/s] from the URDF."""
+        return np.array(self.model.velocityLimit, dtype=np.float64)
+
+    @property
+    def position_limits(self) -> tuple[Array, Array]:
+        """Lower and upper joint position limits in [rad, rad, m]."""
+        return (
+            np.asarray(self.model.lowerPositionLimit, dtype=np.float64).copy(),
+            np.asarray(self.model.upperPositionLimit, dtype=np.float64).copy(),
+        )
+
+    def _each(self, fn: Callable[..., Array], *arrays: ArrayLike, names: tuple[str, ...]) -> Array:
+        checked = [as_joint_array(a, n, max_ndim=2) for a, n in zip(arrays, names, strict=True)]
+        shapes = {a.shape for a in checked}
+        if len(shapes) != 1:
+            raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in checked]}")
+        if checked[0].ndim == 1:
+            single: Array = fn(*checked)
+            return single
+        return np.stack([fn(*row) for row in zip(*checked, strict=True)])
+
+    def mass_matrix(self, q: ArrayLike) -> Array:
+        """Joint-space inertia D(q) + N²J (CRBA, full symmetric), ``(3, 3)`` or ``(B, 3, 3)``."""
+
+        def one(qi: Array) -> Array:
+            M = pin.crba(self.model, self.data, qi)
+            out: Array = np.triu(M) + np.triu(M, 1).T
+            return out
+
+        return self._each(one, q, names=("q",))
+
+    def bias_forces(self, q: ArrayLike, v: ArrayLike) -> Array:
+        """C(q, q̇) q̇ + g(q) in [N·m, N·m, N] (Pinocchio ``nonLinearEffects``)."""
+        return self._each(
+            lambda qi, vi: np.array(pin.nonLinearEffects(self.model, self.data, qi, vi)),
+            q,
+            v,
+            names=("q", "v"),
+        )
+
+    def gravity(self, q: ArrayLike) -> Array:
+        """Generalised gravity g(q) in [N·m, N·m, N] (Pinocchio ``computeGeneralizedGravity``)."""
+        return self._each(
+            lambda qi: np.array(pin.computeGeneralizedGravity(self.model, self.data, qi)),
+            q,
+            names=("q",),
+        )
+
+    def friction(self, v: ArrayLike) -> Array:
+        """Joint friction N² f_v q̇ + N f_c sign(q̇) in [N·m, N·m, N] (thesis eq. A.45, corrected)."""
+        out: Array = closed_form.friction(as_joint_array(v, "v", max_ndim=2), self.params)
+        return out
+
+    def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
+        """Torque τ = RNEA(q, q̇, q̈) + f(q̇) producing acceleration ``a`` [rad/s², m/s²]."""
+        rnea = self._each(
+            lambda qi, vi, ai: np.array(pin.rnea(self.model, self.data, qi, vi, ai)),
+            q,
+            v,
+            a,
+            names=("q", "v", "a"),
+        )
+        return rnea + self.friction(v)
+
+    def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
+        """Acceleration q̈ = ABA(q, q̇, τ - f(q̇)) in [rad/s², rad/s², m/s²]."""
+        tau_net = as_joint_array(tau, "tau", max_ndim=2) - self.friction(v)
+        return self._each(
+            lambda qi, vi, ti: np.array(pin.aba(self.model, self.data, qi, vi, ti)),
+            q,
+            v,
+            tau_net,
+            names=("q", "v", "tau"),
+        )
+
+    def end_effector_position(self, q: ArrayLike) -> Array:
+        """Position of the end-effector point in the base frame in [m].
+
+        The point is the origin of the prismatic joint's child link (``link3``), where the
+        thesis puts P = (P_x, P_y, P_z) (eq. A.5).
+        """
+
+        def one(qi: Array) -> Array:
+            pin.forwardKinematics(self.model, self.data, qi)
+            return np.array(self.data.oMi[3].translation)
+
+        return self._each(one, q, names=("q",))
+
+
+def load_robot(
+    urdf_path: str | PathLike[str] | None = None, *, params: ScaraParameters | None = None
+) -> Robot:
+    """Load the thesis arm into Pinocchio.
+
+    Parameters
+    ----------
+    urdf_path : str or path-like, optional
+        URDF of an RRP SCARA; defaults to the shipped :data:`scara_pin.URDF_PATH`. Its
+        parameters are read independently with yourdfpy (:meth:`ScaraParameters.from_urdf`).
+    params : ScaraParameters, optional
+        Build the model for these parameters instead (via :meth:`ScaraParameters.to_urdf`),
+        e.g. generic values for cross-checks. Give ``urdf_path`` or ``params``, not both.
+
+    Raises
+    ------
+    URDFNotFoundError, URDFError, ModelStructureError
+        On a missing, malformed, unsafe or wrongly shaped URDF.
+    ParameterError
+        If both ``urdf_path`` and ``params`` are given.
+    """
+    if urdf_path is not None and params is not None:
+        raise ParameterError("load_robot takes urdf_path or params, not both: drop one of them")
+    path: Path | None = None
+    if params is None:
+        from . import URDF_PATH
+
+        path = Path(urdf_path) if urdf_path is not None else URDF_PATH
+        text = read_urdf(path)
+        params = ScaraParameters.from_urdf(path)
+    else:
+        text = params.to_urdf()
+    model = pinocchio_model(text, source=str(path) if path else "ScaraParameters.to_urdf()")
+    model.armature = np.asarray(params.armature, dtype=np.float64)
+    model.gravity.linear = np.array([0.0, 0.0, -params.g0])
+    return Robot(model, params, text, path)

@@ -1,0 +1,32 @@
+"""Shared fixtures: the shipped robot, a generic robot (l1 ≠ l2, m2 ≠ m3) and seeded states."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from scara_pin import Robot, ScaraParameters, load_robot
+from scara_pin.parameters import GENERIC_PARAMETERS
+from scara_pin.validation import random_states
+
+
+@pytest.fixture(scope="session")
+def robot() -> Robot:
+    return load_robot()
+
+
+@pytest.fixture(scope="session")
+def generic_robot() -> Robot:
+    return load_robot(params=GENERIC_PARAMETERS)
+
+
+@pytest.fixture(scope="session", params=["thesis", "generic"])
+def any_params(request: pytest.FixtureRequest) -> ScaraParameters:
+    return ScaraParameters() if request.param == "thesis" else GENERIC_PARAMETERS
+
+
+@pytest.fixture
+def states() -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """1000 seeded (q, v) pairs within the default limits."""
+    return random_states(ScaraParameters(), 1000, seed=12345)
