@@ -7,7 +7,11 @@ import pytest
 from numpy.typing import NDArray
 
 from scara_pin import Robot, ScaraParameters, load_robot
+from scara_pin.control import FuzzyComputedTorque
 from scara_pin.parameters import GENERIC_PARAMETERS
+from scara_pin.result import SimulationResult
+from scara_pin.simulation import simulate
+from scara_pin.trajectory import ThesisTrajectory
 from scara_pin.validation import random_states
 
 
@@ -30,3 +34,15 @@ def any_params(request: pytest.FixtureRequest) -> ScaraParameters:
 def states() -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """1000 seeded (q, v) pairs within the default limits."""
     return random_states(ScaraParameters(), 1000, seed=12345)
+
+
+@pytest.fixture(scope="session")
+def thesis_result(robot: Robot) -> SimulationResult:
+    """The thesis reproduction: fuzzy computed torque, thesis scenario, 10 s at 1 kHz."""
+    return simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 10.0)
+
+
+@pytest.fixture(scope="session")
+def short_result(robot: Robot) -> SimulationResult:
+    """A short real closed-loop run: the thesis scenario for 2 s at 1 kHz."""
+    return simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 2.0)

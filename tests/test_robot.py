@@ -36,7 +36,8 @@ def test_shapes_single_and_batched(robot: Robot) -> None:
     for fn, args in calls:
         out = fn(*args)
         assert out.shape == (5, 3)
-        np.testing.assert_array_equal(out[2], fn(*(a[2] for a in args)))
+        # batches go through pinocchio.*InParallel: equal to single calls up to rounding
+        np.testing.assert_allclose(out[2], fn(*(a[2] for a in args)), rtol=1e-14, atol=1e-14)
     assert robot.gravity(q).shape == (5, 3)
     assert robot.end_effector_position(q[0]).shape == (3,)
     assert robot.friction(v).shape == (5, 3)

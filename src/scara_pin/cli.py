@@ -10,8 +10,10 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from typing import Any
 
-from .exceptions import ScaraPinError
+from .control import CONTROLLERS
+from .exceptions import ParameterError, ScaraPinError, ViewerError
 
 __all__ = ["main"]
 
@@ -50,6 +52,85 @@ def _validate(args: argparse.Namespace) -> int:
     return 0 if passed else 1
 
 
+def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
+    from .control import make_controller
+    from .metrics import tracking_metrics
+    from .parameters import ScaraParameters
+    from .robot import load_robot
+    from .simulation import simulate
+    from .trajectory import scenario
+
+    nominal = ScaraParameters()
+    plant_params = nominal.with_payload(args.payload).with_mass_error(args.mass_error)
+    model = load_robot(params=nominal)
+    plant = model if plant_params == nominal else load_robot(params=plant_params)
+    controller = make_controller(name, model)
+    result = simulate(
+        plant,
+        controller,
+        scenario(args.scenario, nominal),
+        args.duration,
+        args.dt,
+        noise_std=args.noise if args.noise > 0 else None,
+        seed=args.seed,
+    )
+    return result, tracking_metrics(result)
+
+
+def _track(args: argparse.Namespace) -> int:
+    from .metrics import comparison_table, metric_table
+
+    if args.payload < 0 or args.mass_error <= -1 or args.noise < 0:
+        raise ParameterError("need --payload >= 0 kg, --mass-error > -1 and --noise >= 0")
+    names = [args.controller] + ([c for c in CONTROLLERS if c != args.controller] if args.compare else [])
+    runs = [_track_one(name, args) for name in names]
+    result, metrics = runs[0]
+    if args.save:
+        path = result.save(args.save)
+        print(f"saved {path}", file=sys.stderr)
+    if args.plot:
+        from .plotting import plot_tracking, save_figure
+
+        save_figure(plot_tracking(result), args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    if args.html:
+        from .visualization import export_html
+
+        export_html(result, args.html)
+        print(f"wrote {args.html}", file=sys.stderr)
+    if args.json:
+        out = metrics.to_dict()
+        if args.compare:
+            out["comparison"] = [m.to_dict() for _, m in runs[1:]]
+        print(json.dumps(out, indent=2))
+    else:
+        print(metric_table(metrics))
+        print()
+        print(comparison_table([m for _, m in runs]))
+    return 0
+
+
+def _play(args: argparse.Namespace) -> int:
+    from .result import SimulationResult
+    from .robot import load_robot
+    from .visualization import Viewer, export_html
+
+    result = SimulationResult.load(args.result)
+    robot = load_robot(args.urdf) if args.urdf else load_robot()
+    result.check_joint_names(robot.joint_names)
+    if args.html:
+        export_html(result, args.html, robot=robot)
+        print(f"wrote {args.html}", file=sys.stderr)
+        return 0
+    with Viewer(robot, port=args.port) as viewer:
+        if not viewer.wait_for_browser(timeout=args.wait):
+            raise ViewerError(
+                f"no browser connected to {viewer.url} within {args.wait:g} s; open it and retry"
+            )
+        viewer.play(result, speed=args.speed)
+    return 0
+
+
 def _errata(args: argparse.Namespace) -> int:
     from .errata import ERRATA, errata_markdown
 
@@ -75,6 +156,61 @@ def _parser() -> argparse.ArgumentParser:
     val.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
     val.add_argument("--seed", type=int, default=0, help="seed of the random states (default 0)")
     val.set_defaults(func=_validate)
+
+    trk = sub.add_parser("track", help="simulate a closed-loop tracking run and report its errors")
+    trk.add_argument(
+        "--controller", choices=CONTROLLERS, default="fuzzy-ct", help="control law (default fuzzy-ct)"
+    )
+    trk.add_argument(
+        "--scenario", choices=("thesis", "circle", "p2p"), default="thesis", help="desired motion"
+    )
+    trk.add_argument(
+        "--payload", type=float, default=0.0, metavar="KG", help="extra plant payload on m3 [kg]"
+    )
+    trk.add_argument(
+        "--mass-error",
+        type=float,
+        default=0.0,
+        metavar="FRAC",
+        help="plant link masses m1, m2 scaled by 1 + FRAC (the controller's model is nominal)",
+    )
+    trk.add_argument(
+        "--noise", type=float, default=0.0, metavar="STD", help="position sensor noise std [rad, m]"
+    )
+    trk.add_argument(
+        "--duration", type=float, default=10.0, metavar="S", help="simulated time [s] (default 10)"
+    )
+    trk.add_argument(
+        "--dt", type=float, default=1e-3, metavar="S", help="integration step [s] (default 0.001)"
+    )
+    trk.add_argument("--seed", type=int, default=0, help="noise seed")
+    trk.add_argument("--compare", action="store_true", help="also run the other controllers, side by side")
+    trk.add_argument("--json", action="store_true", help="print one JSON object")
+    trk.add_argument("--save", metavar="OUT.npz", help="save the result (atomic)")
+    trk.add_argument(
+        "--plot", metavar="OUT.png", help="write the thesis Fig. 4.4-4.15 grid (needs matplotlib)"
+    )
+    trk.add_argument("--html", metavar="OUT.html", help="write a standalone meshcat animation")
+    trk.set_defaults(func=_track)
+
+    ply = sub.add_parser(
+        "play", help="play a saved result in the browser (live meshcat) or write standalone HTML"
+    )
+    ply.add_argument("result", metavar="RESULT.npz", help="a result saved by `scara-pin track --save`")
+    ply.add_argument(
+        "--html", metavar="OUT.html", help="write a standalone animation instead of serving it live"
+    )
+    ply.add_argument("--speed", type=float, default=1.0, help="playback speed factor (default 1)")
+    ply.add_argument(
+        "--port", type=int, default=None, help="HTTP port on 127.0.0.1 (default: first free from 7000)"
+    )
+    ply.add_argument(
+        "--wait", type=float, default=120.0, metavar="S", help="seconds to wait for a browser (default 120)"
+    )
+    ply.add_argument(
+        "--urdf", metavar="PATH", help="URDF the result was produced with (default: shipped arm)"
+    )
+    ply.set_defaults(func=_play)
 
     err = sub.add_parser("errata", help="list the thesis errata")
     err.add_argument("--markdown", action="store_true", help="print the full Markdown document")

@@ -94,7 +94,7 @@ class ScaraParameters:
     position_lower: Triple = (math.radians(-170.0), math.radians(-150.0), -0.1)
     position_upper: Triple = (math.radians(170.0), math.radians(150.0), 0.3)
     velocity_limit: Triple = (3.0, 3.0, 0.5)
-    effort_limit: Triple = (60.0, 30.0, 200.0)
+    effort_limit: Triple = (150.0, 75.0, 400.0)
     g0: float = field(default=THESIS_G0)
 
     def __post_init__(self) -> None:

@@ -93,6 +93,13 @@ class SimulationResult:
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         object.__setattr__(self, "joint_names", tuple(str(n) for n in self.joint_names))
+        try:  # store metadata in its JSON form, so that a saved result reloads equal
+            meta = json.loads(json.dumps(self.metadata, allow_nan=False))
+        except (TypeError, ValueError) as e:
+            raise ResultFileError(
+                f"metadata must be JSON-serialisable (finite numbers, str keys): {e}"
+            ) from e
+        object.__setattr__(self, "metadata", meta)
         n = self.t.shape[0] if self.t.ndim == 1 else -1
         problems = [] if n >= 1 else [f"t must be a non-empty 1-D array, got shape {self.t.shape}"]
         for name in _ARRAYS[1:]:

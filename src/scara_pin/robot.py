@@ -8,6 +8,7 @@ motion is thesis eq. (2.51): (D(q) + J) q̈ + C(q, q̇) q̇ + f(q̇) + g(q) = τ
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from os import PathLike
 from pathlib import Path
@@ -55,6 +56,8 @@ class Robot:
         self.urdf_text = urdf_text
         self.urdf_path = urdf_path
         self.joint_names: tuple[str, ...] = tuple(model.names[1:])
+        self.threads = max(1, min(os.cpu_count() or 1, 8))
+        self._pool: Any = None
 
     def __repr__(self) -> str:
         src = str(self.urdf_path) if self.urdf_path is not None else "ScaraParameters"
@@ -120,27 +123,37 @@ class Robot:
         out: Array = closed_form.friction(as_joint_array(v, "v", max_ndim=2), self.params)
         return out
 
+    def _parallel(
+        self, fn: Any, q: ArrayLike, v: ArrayLike, x: ArrayLike, names: tuple[str, str, str]
+    ) -> Array:
+        """Batched RNEA/ABA on ``self.threads`` threads (``pin.*InParallel``), else one call."""
+        arrays = [as_joint_array(a, n, max_ndim=2) for a, n in zip((q, v, x), names, strict=True)]
+        if len({a.shape for a in arrays}) != 1:
+            raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in arrays]}")
+        if arrays[0].ndim == 1:
+            single = pin.rnea if fn is pin.rneaInParallel else pin.aba
+            return np.array(single(self.model, self.data, *arrays), dtype=np.float64)
+        if self._pool is None:
+            self._pool = pin.ModelPool(self.model, self.threads)
+        out = np.empty((3, arrays[0].shape[0]))
+        fn(self.threads, self._pool, *(np.ascontiguousarray(a.T) for a in arrays), out)
+        batch: Array = out.T
+        return batch
+
     def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
-        """Torque τ = RNEA(q, q̇, q̈) + f(q̇) producing acceleration ``a`` [rad/s², m/s²]."""
-        rnea = self._each(
-            lambda qi, vi, ai: np.array(pin.rnea(self.model, self.data, qi, vi, ai)),
-            q,
-            v,
-            a,
-            names=("q", "v", "a"),
-        )
-        return rnea + self.friction(v)
+        """Torque τ = RNEA(q, q̇, q̈) + f(q̇) producing acceleration ``a`` [rad/s², m/s²].
+
+        Batches run on ``self.threads`` threads with ``pinocchio.rneaInParallel``.
+        """
+        return self._parallel(pin.rneaInParallel, q, v, a, ("q", "v", "a")) + self.friction(v)
 
     def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
-        """Acceleration q̈ = ABA(q, q̇, τ - f(q̇)) in [rad/s², rad/s², m/s²]."""
+        """Acceleration q̈ = ABA(q, q̇, τ - f(q̇)) in [rad/s², rad/s², m/s²].
+
+        Batches run on ``self.threads`` threads with ``pinocchio.abaInParallel``.
+        """
         tau_net = as_joint_array(tau, "tau", max_ndim=2) - self.friction(v)
-        return self._each(
-            lambda qi, vi, ti: np.array(pin.aba(self.model, self.data, qi, vi, ti)),
-            q,
-            v,
-            tau_net,
-            names=("q", "v", "tau"),
-        )
+        return self._parallel(pin.abaInParallel, q, v, tau_net, ("q", "v", "tau"))
 
     def end_effector_position(self, q: ArrayLike) -> Array:
         """Position of the end-effector point in the base frame in [m].

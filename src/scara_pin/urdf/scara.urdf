@@ -107,7 +107,7 @@
     <child link="link1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-2.9670597283903604" upper="2.9670597283903604" velocity="3.0" effort="60.0"/>
+    <limit lower="-2.9670597283903604" upper="2.9670597283903604" velocity="3.0" effort="150.0"/>
     <dynamics damping="0.25" friction="0.5"/>
   </joint>
   <joint name="joint2" type="revolute">
@@ -115,7 +115,7 @@
     <child link="link2"/>
     <origin xyz="0.5 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-2.6179938779914944" upper="2.6179938779914944" velocity="3.0" effort="30.0"/>
+    <limit lower="-2.6179938779914944" upper="2.6179938779914944" velocity="3.0" effort="75.0"/>
     <dynamics damping="0.25" friction="0.5"/>
   </joint>
   <joint name="joint3" type="prismatic">
@@ -123,7 +123,7 @@
     <child link="link3"/>
     <origin xyz="0.5 0.0 0.3" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit lower="-0.1" upper="0.3" velocity="0.5" effort="200.0"/>
+    <limit lower="-0.1" upper="0.3" velocity="0.5" effort="400.0"/>
     <dynamics damping="7.895683520871487" friction="3.141592653589793"/>
   </joint>
   <transmission name="joint1_transmission">

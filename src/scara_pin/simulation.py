@@ -1,0 +1,196 @@
+"""Closed-loop simulation of the Pinocchio plant: fixed step, zero-order-hold control.
+
+The plant is Pinocchio's ABA with friction (thesis eq. 2.51, friction A.45 corrected) on the
+plant's own :class:`~scara_pin.robot.Robot`, which may differ from the controller's model
+(payload, mass error). Each step of length ``dt``:
+
+1. every ``controller.period`` the controller reads the (optionally noisy) state and returns
+   τ, saturated at the plant's effort limits and held until the next sample;
+2. the state advances by semi-implicit ("symplectic") Euler, v ← v + a dt, q ← q + v dt, with
+   a = ABA(q, v, τ - f(v)) (``integrator="euler"``, one ABA per step), or by classical RK4
+   with τ held (``integrator="rk4"``, four ABA per step);
+3. a non-finite or runaway state raises :class:`~scara_pin.exceptions.SimulationDivergedError`.
+"""
+
+from __future__ import annotations
+
+import math
+from importlib.metadata import version
+from typing import Any, Literal
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from .control import Controller
+from .exceptions import ParameterError, SimulationDivergedError
+from .result import SimulationResult
+from .robot import Robot
+from .trajectory import Trajectory
+
+__all__ = ["simulate"]
+
+Array = NDArray[np.float64]
+Integrator = Literal["euler", "rk4"]
+
+RUNAWAY_SPEED_FACTOR = 50.0
+"""A joint faster than this multiple of its speed limit counts as diverged."""
+
+
+def _steps(duration: float, dt: float, period: float) -> tuple[int, int]:
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ParameterError(f"duration must be a positive number of seconds, got {duration!r}")
+    if not (math.isfinite(dt) and dt > 0.0):
+        raise ParameterError(f"dt must be a positive number of seconds, got {dt!r}")
+    n = round(duration / dt)
+    hold = round(period / dt)
+    if hold < 1 or abs(hold * dt - period) > 1e-9 * period:
+        raise ParameterError(f"the controller period {period} s must be a whole multiple of dt = {dt} s")
+    if abs(n * dt - duration) > 1e-9 * duration:
+        raise ParameterError(f"duration {duration} s must be a whole multiple of dt = {dt} s")
+    return n, hold
+
+
+def _noise(noise_std: ArrayLike | None) -> tuple[Array, Array] | None:
+    """Position and velocity noise levels from a scalar, ``(3,)`` (positions) or ``(2, 3)``."""
+    if noise_std is None:
+        return None
+    arr = np.asarray(noise_std, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.stack([np.full(3, float(arr)), np.zeros(3)])
+    elif arr.shape == (3,):
+        arr = np.stack([arr, np.zeros(3)])
+    if arr.shape != (2, 3) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ParameterError(
+            "noise_std must be finite, >= 0, and a scalar, (3,) or (2, 3); "
+            f"got {np.asarray(noise_std).tolist()}"
+        )
+    return arr[0].copy(), arr[1].copy()
+
+
+def metadata(robot: Robot, controller: Controller, trajectory: Trajectory, **extra: Any) -> dict[str, Any]:
+    """Describe a run: plant parameters, controller, trajectory, versions and options."""
+    p = robot.params
+    return {
+        "plant": {k: getattr(p, k) for k in p.__dataclass_fields__},
+        "controller": controller.describe(),
+        "trajectory": trajectory.describe(),
+        "scenario": trajectory.name,
+        "versions": {pkg: version(pkg) for pkg in ("scara-pin", "pin", "numpy")},
+        **extra,
+    }
+
+
+def simulate(
+    robot: Robot,
+    controller: Controller,
+    trajectory: Trajectory,
+    duration: float,
+    dt: float = 1e-3,
+    *,
+    q0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
+    noise_std: ArrayLike | None = None,
+    seed: int = 0,
+    integrator: Integrator = "euler",
+) -> SimulationResult:
+    """Run one closed loop and record it at every step.
+
+    Parameters
+    ----------
+    robot : Robot
+        The plant (its parameters may differ from the controller's model).
+    controller : Controller
+        Control law, sampled every ``controller.period`` seconds (a multiple of ``dt``).
+    trajectory : Trajectory
+        Desired motion; q_d, q̇_d, q̈_d are evaluated analytically at the sample times.
+    duration : float
+        Simulated time in [s], a multiple of ``dt``.
+    dt : float
+        Integration step in [s].
+    q0, v0 : array_like, optional
+        Initial state; defaults to rest at the desired start, q = q_d(0), q̇ = 0 (thesis).
+    noise_std : array_like, optional
+        Standard deviation of zero-mean Gaussian sensor noise: ``(3,)`` on positions only, or
+        ``(2, 3)`` for positions [rad, rad, m] and velocities [rad/s, rad/s, m/s].
+    seed : int
+        Seed of the noise generator.
+    integrator : {"euler", "rk4"}
+        Semi-implicit Euler (one ABA per step) or RK4 with the torque held.
+
+    Returns
+    -------
+    SimulationResult
+        Samples at t = 0, dt, ..., duration (N + 1 of them).
+
+    Raises
+    ------
+    ParameterError
+        Bad duration, step, period or noise.
+    SimulationDivergedError
+        When the state becomes non-finite or runs away (speed above
+        :data:`RUNAWAY_SPEED_FACTOR` × the speed limit).
+    """
+    if integrator not in ("euler", "rk4"):
+        raise ParameterError(f"integrator must be 'euler' or 'rk4', got {integrator!r}")
+    n, hold = _steps(duration, dt, controller.period)
+    t = np.arange(n + 1, dtype=np.float64) * dt
+    q_d, v_d, a_d = trajectory(t)
+    noise = _noise(noise_std)
+    rng = np.random.default_rng(seed)
+    model, data, p = robot.model, robot.data, robot.params
+    nsq = np.square(p.gear_ratio)
+    fv = nsq * np.asarray(p.viscous_friction)
+    fc = np.asarray(p.gear_ratio) * np.asarray(p.coulomb_friction)
+    limit = robot.effort_limit
+    vmax = RUNAWAY_SPEED_FACTOR * robot.velocity_limit
+
+    def accel(qq: Array, vv: Array, tt: Array) -> Array:
+        return np.asarray(pin.aba(model, data, qq, vv, tt - fv * vv - fc * np.sign(vv)))
+
+    Q, V, TAU, U = (np.empty((n + 1, 3)) for _ in range(4))
+    q = np.array(q_d[0] if q0 is None else q0, dtype=np.float64)
+    v = np.zeros(3) if v0 is None else np.array(v0, dtype=np.float64)
+    controller.reset()
+    tau = u = np.zeros(3)
+    for k in range(n + 1):
+        Q[k], V[k] = q, v
+        if k % hold == 0:
+            qm, vm = (
+                (q, v) if noise is None else (q + rng.normal(0.0, noise[0]), v + rng.normal(0.0, noise[1]))
+            )
+            tau_cmd, u = controller(qm, vm, q_d[k], v_d[k], a_d[k])
+            tau = np.clip(tau_cmd, -limit, limit)
+        TAU[k], U[k] = tau, u
+        if k == n:
+            break
+        if integrator == "euler":
+            v = v + accel(q, v, tau) * dt
+            q = q + v * dt
+        else:
+            k1v = accel(q, v, tau)
+            k2v = accel(q + 0.5 * dt * v, v + 0.5 * dt * k1v, tau)
+            v2 = v + 0.5 * dt * k1v
+            k3v = accel(q + 0.5 * dt * v2, v + 0.5 * dt * k2v, tau)
+            v3 = v + 0.5 * dt * k2v
+            k4v = accel(q + dt * v3, v + dt * k3v, tau)
+            v4 = v + dt * k3v
+            q = q + dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
+            v = v + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        if not (np.all(np.abs(v) < vmax) and np.all(np.isfinite(q))):
+            raise SimulationDivergedError(
+                f"simulation diverged at t = {t[k + 1]:.4g} s: q = {q.tolist()}, q̇ = {v.tolist()} "
+                f"(speed limit × {RUNAWAY_SPEED_FACTOR:g} = {vmax.tolist()}); lower the gains, "
+                "check the controller's model, or reduce dt"
+            )
+    meta = metadata(
+        robot,
+        controller,
+        trajectory,
+        dt=dt,
+        duration=duration,
+        integrator=integrator,
+        noise_std=None if noise is None else [noise[0].tolist(), noise[1].tolist()],
+        seed=seed,
+    )
+    return SimulationResult(t, Q, V, q_d, v_d, TAU, U, joint_names=robot.joint_names, metadata=meta)

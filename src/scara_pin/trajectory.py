@@ -1,0 +1,211 @@
+"""Desired joint trajectories with analytic q_d, q̇_d, q̈_d, vectorised in time.
+
+Every trajectory is a frozen dataclass called as ``traj(t)`` with ``t`` a float or an array of
+shape ``(N,)``; it returns ``(q_d, v_d, a_d)``, each ``(3,)`` or ``(N, 3)`` (time-major), in
+[rad, rad, m] and their first and second time derivatives.
+
+- :class:`ThesisTrajectory` — thesis §1.5 / Fig. 4.4-4.15: sinusoids for the two revolute
+  joints, a ramp for the prismatic joint (q1d = q2d = 0.5 sin t rad, q3d = 0.02 t m);
+- :class:`CircleTrajectory` — a Cartesian circle of the end effector through the closed-form
+  IK (as in the thesis's ref. [1]);
+- :class:`QuinticTrajectory` — a rest-to-rest quintic point-to-point move.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import closed_form as cf
+from .exceptions import ParameterError, StateError
+from .parameters import ScaraParameters
+
+__all__ = ["CircleTrajectory", "QuinticTrajectory", "ThesisTrajectory", "Trajectory", "scenario"]
+
+Array = NDArray[np.float64]
+Triple = tuple[float, float, float]
+
+
+def _times(t: ArrayLike) -> Array:
+    ta = np.asarray(t, dtype=np.float64)
+    if ta.ndim > 1 or not np.all(np.isfinite(ta)):
+        raise StateError(f"t must be a finite scalar or 1-D array of times in [s], got shape {ta.shape}")
+    return ta
+
+
+class Trajectory(ABC):
+    """A desired joint trajectory; ``traj(t)`` returns ``(q_d, v_d, a_d)``."""
+
+    name: str = "trajectory"
+
+    @abstractmethod
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description (kind and parameters) for result metadata."""
+        return {"kind": type(self).__name__, **asdict(self)}  # type: ignore[call-overload]
+
+
+@dataclass(frozen=True)
+class ThesisTrajectory(Trajectory):
+    """The thesis scenario (§1.5, Fig. 4.4-4.15): q_i = A_i sin(ω_i t) + b_i t + c_i.
+
+    Parameters
+    ----------
+    amplitude : tuple of 3 float
+        Sinusoid amplitudes A_i in [rad, rad, m]; default (0.5, 0.5, 0).
+    omega : tuple of 3 float
+        Angular frequencies ω_i in [rad/s]; default 1 rad/s.
+    rate : tuple of 3 float
+        Ramp slopes b_i in [rad/s, rad/s, m/s]; default (0, 0, 0.02): q3d = 0.02 t m.
+    offset : tuple of 3 float
+        Constants c_i in [rad, rad, m]; default 0, so q_d(0) = 0.
+    """
+
+    amplitude: Triple = (0.5, 0.5, 0.0)
+    omega: Triple = (1.0, 1.0, 1.0)
+    rate: Triple = (0.0, 0.0, 0.02)
+    offset: Triple = (0.0, 0.0, 0.0)
+    name: str = field(default="thesis", init=False)
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+        ta = _times(t)[..., None]
+        A, w, b, c = (np.asarray(x) for x in (self.amplitude, self.omega, self.rate, self.offset))
+        s, co = np.sin(w * ta), np.cos(w * ta)
+        return A * s + b * ta + c, A * w * co + b + 0.0 * ta, -A * w**2 * s
+
+
+@dataclass(frozen=True)
+class QuinticTrajectory(Trajectory):
+    """Rest-to-rest move q_d = q0 + (q1 - q0) s(τ), s = 10τ³ - 15τ⁴ + 6τ⁵, τ = t / T.
+
+    Holds ``start`` before t = 0 and ``goal`` after t = ``move_time``.
+
+    Parameters
+    ----------
+    start, goal : tuple of 3 float
+        Joint positions in [rad, rad, m].
+    move_time : float
+        Duration T of the move in [s].
+    """
+
+    start: Triple = (0.0, 0.0, 0.0)
+    goal: Triple = (1.2, -0.9, 0.15)
+    move_time: float = 2.0
+    name: str = field(default="p2p", init=False)
+
+    def __post_init__(self) -> None:
+        if not self.move_time > 0.0:
+            raise ParameterError(f"move_time must be > 0 s, got {self.move_time!r}")
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+        T = self.move_time
+        tau = np.clip(_times(t) / T, 0.0, 1.0)[..., None]
+        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+        ds = 30 * tau**2 * (1 - tau) ** 2 / T
+        dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T**2
+        q0, dq = np.asarray(self.start), np.asarray(self.goal) - np.asarray(self.start)
+        return q0 + dq * s, dq * ds, dq * dds
+
+
+@dataclass(frozen=True)
+class CircleTrajectory(Trajectory):
+    """End-effector circle in a horizontal plane, mapped to joints by the closed-form IK.
+
+    x = c_x + r cos(ω t), y = c_y + r sin(ω t), z = c_z. Joint velocities and accelerations
+    are exact: q̇ = J⁻¹ ẋ and q̈ = J⁻¹ (ẍ - J̇ q̇) with the planar Jacobian J of (A.5).
+
+    Parameters
+    ----------
+    params : ScaraParameters
+        Arm whose IK is used.
+    center : tuple of 3 float
+        Circle centre in [m], base frame.
+    radius : float
+        Radius r in [m].
+    omega : float
+        Angular rate ω in [rad/s].
+    elbow : {"positive", "negative"}
+        Which IK branch (sign of θ2) to follow.
+    """
+
+    params: ScaraParameters = field(default_factory=ScaraParameters)
+    center: Triple = (0.55, 0.0, 0.35)
+    radius: float = 0.15
+    omega: float = 1.0
+    elbow: Literal["positive", "negative"] = "positive"
+    name: str = field(default="circle", init=False)
+
+    def __post_init__(self) -> None:
+        if not self.radius > 0.0:
+            raise ParameterError(f"radius must be > 0 m, got {self.radius!r}")
+        if self.elbow not in ("positive", "negative"):
+            raise ParameterError(f"elbow must be 'positive' or 'negative', got {self.elbow!r}")
+        cf.inverse_kinematics(
+            self._path(np.linspace(0.0, 2 * np.pi / abs(self.omega or 1.0), 73))[0], self.params
+        )
+
+    def _path(self, t: Array) -> tuple[Array, Array, Array]:
+        ta = t[..., None]
+        c, s = np.cos(self.omega * ta), np.sin(self.omega * ta)
+        z0 = np.zeros_like(ta)
+        r, w = self.radius, self.omega
+        x = np.concatenate([self.center[0] + r * c, self.center[1] + r * s, self.center[2] + z0], axis=-1)
+        dx = np.concatenate([-r * w * s, r * w * c, z0], axis=-1)
+        ddx = np.concatenate([-r * w**2 * c, -r * w**2 * s, z0], axis=-1)
+        return x, dx, ddx
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+        x, dx, ddx = self._path(_times(t))
+        sol = cf.inverse_kinematics(x, self.params)
+        q = sol.positive if self.elbow == "positive" else sol.negative
+        l1, l2 = self.params.l1, self.params.l2
+        t1, t12 = q[..., 0], q[..., 0] + q[..., 1]
+        j11, j12 = -l1 * np.sin(t1) - l2 * np.sin(t12), -l2 * np.sin(t12)
+        j21, j22 = l1 * np.cos(t1) + l2 * np.cos(t12), l2 * np.cos(t12)
+        det = j11 * j22 - j12 * j21  # = l1 l2 sin θ2
+        if np.any(np.abs(det) < 1e-9):
+            raise ParameterError("the circle passes through a singular arm configuration (θ2 = 0 or π)")
+
+        def solve(bx: Array, by: Array) -> tuple[Array, Array]:
+            return (j22 * bx - j12 * by) / det, (-j21 * bx + j11 * by) / det
+
+        w1, w2 = solve(dx[..., 0], dx[..., 1])
+        w12 = w1 + w2
+        # J̇ q̇ for the planar two-link arm
+        jdx = -l1 * np.cos(t1) * w1**2 - l2 * np.cos(t12) * w12**2
+        jdy = -l1 * np.sin(t1) * w1**2 - l2 * np.sin(t12) * w12**2
+        a1, a2 = solve(ddx[..., 0] - jdx, ddx[..., 1] - jdy)
+        v = np.stack([w1, w2, dx[..., 2]], axis=-1)
+        a = np.stack([a1, a2, ddx[..., 2]], axis=-1)
+        return q, v, a
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description (parameters by value)."""
+        d = asdict(self)
+        return {"kind": type(self).__name__, **d}
+
+
+def scenario(name: str, params: ScaraParameters | None = None) -> Trajectory:
+    """Return the named scenario: ``"thesis"``, ``"circle"`` or ``"p2p"``.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown name.
+    """
+    if name == "thesis":
+        return ThesisTrajectory()
+    if name == "circle":
+        return CircleTrajectory(params=params or ScaraParameters())
+    if name == "p2p":
+        return QuinticTrajectory()
+    raise ParameterError(f"unknown scenario {name!r}; choose thesis, circle or p2p")

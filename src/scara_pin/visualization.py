@@ -1,0 +1,431 @@
+"""Meshcat playback of the arm: a live browser viewer and a standalone HTML file.
+
+:class:`Viewer` serves a live viewer on 127.0.0.1 only (server: :mod:`scara_pin.meshcat_server`)
+and plays a :class:`~scara_pin.result.SimulationResult` in real time. :func:`export_html` writes
+one self-contained page (meshcat's viewer script from the meshcat wheel, inlined, and the recorded
+scene and animation) that needs no server and no network; :func:`playback_cell` shows it inline in
+Jupyter. Both draw the URDF's visual model (Pinocchio's ``MeshcatVisualizer``) and the desired
+(green) and actual (magenta) end-effector paths. This module is the only one importing meshcat,
+and ``import scara_pin`` does not import it.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import time
+import weakref
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import closed_form
+from .arrays import as_joint_array
+from .exceptions import MissingDependencyError, ParameterError
+from .result import SimulationResult, atomic_write_bytes
+from .robot import Robot, load_robot
+from .urdf_io import pinocchio_visual_model
+
+__all__ = [
+    "ACTUAL_PATH_COLOR",
+    "DESIRED_PATH_COLOR",
+    "Viewer",
+    "export_html",
+    "playback_cell",
+    "playback_html",
+]
+
+Array = NDArray[np.float64]
+
+DESIRED_PATH_COLOR = 0x1A9E1A
+"""Colour of the desired end-effector path (green), 0xRRGGBB."""
+
+ACTUAL_PATH_COLOR = 0xD400D4
+"""Colour of the actual end-effector path (magenta), 0xRRGGBB."""
+
+_MAX_PATH_POINTS = 2000
+"""Vertices per drawn path: ample for a smooth curve, bounded for a 1 kHz run."""
+
+_CAMERA_TARGET = (0.0, 0.0, 0.1)
+"""Point the default camera looks at, in the base frame [m] (the arm's mid-height)."""
+
+_CAMERA_OFFSET = (1.1, -1.1, 0.8)
+"""Default camera position relative to the target, base frame [m]: the whole 1 m reach."""
+
+
+def _meshcat() -> Any:
+    """Import meshcat, or say how to install it."""
+    try:
+        import meshcat
+        import meshcat.animation
+        import meshcat.geometry
+    except ImportError as e:
+        raise MissingDependencyError(
+            f"scara_pin.visualization needs meshcat ({e}): pip install 'scara-pin[viz]' "
+            "(or pip install 'meshcat>=0.3.2')"
+        ) from e
+    return meshcat
+
+
+def _positive(name: str, value: float) -> float:
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
+    return value
+
+
+def _interpolate(result: SimulationResult, times: Array) -> Array:
+    """Actual joint positions at ``times`` [s] (linear in each joint), shape ``(len(times), 3)``."""
+    return np.stack([np.interp(times, result.t, result.q[:, j]) for j in range(result.q.shape[1])], axis=1)
+
+
+def _load_scene(vis: Any, robot: Robot) -> Any:
+    """Load the arm's visual model into ``vis`` and aim the default camera at it."""
+    from pinocchio.visualize import MeshcatVisualizer
+
+    viz = MeshcatVisualizer(robot.model, None, pinocchio_visual_model(robot.model, robot.urdf_text))
+    viz.initViewer(viewer=vis)
+    viz.loadViewerModel(rootNodeName="scara")
+    # meshcat 0.3.2's camera helpers fail; set the nodes directly. The camera object sits in
+    # a frame rotated from meshcat's z-up to three.js' y-up: (x, y, z) there is (x, z, -y).
+    target = np.eye(4)
+    target[:3, 3] = _CAMERA_TARGET
+    vis["/Cameras/default"].set_transform(target)
+    x, y, z = _CAMERA_OFFSET
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
+    return viz
+
+
+def _draw_paths(vis: Any, result: SimulationResult, robot: Robot) -> None:
+    """Draw the desired and actual end-effector paths as lines."""
+    geometry = _meshcat().geometry
+    n = result.t.shape[0]
+    keep = np.unique(np.linspace(0, n - 1, min(n, _MAX_PATH_POINTS)).round().astype(int))
+    for name, q, color in (
+        ("desired", result.q_d, DESIRED_PATH_COLOR),
+        ("actual", result.q, ACTUAL_PATH_COLOR),
+    ):
+        points = closed_form.end_effector_position(q[keep], robot.params)
+        vis[f"paths/{name}"].set_object(
+            geometry.Line(
+                geometry.PointsGeometry(points.T.astype(np.float32)),
+                geometry.LineBasicMaterial(color=color, linewidth=2),
+            )
+        )
+
+
+def _animation(viz: Any, vis: Any, result: SimulationResult, fps: float) -> Any:
+    """Build the arm's meshcat animation: a keyframe every 1/fps s and one at the end.
+
+    Keyframe times are in frames (meshcat's clip time base is 1/fps): 0, 1, ..., and
+    ``duration * fps`` for the last, so the clip lasts exactly ``result.duration``.
+    """
+    animation = _meshcat().animation.Animation(default_framerate=fps)
+    last = result.duration * fps
+    frames = np.append(np.arange(math.ceil(last - 1e-9)), last)
+    live = viz.viewer
+    try:
+        for frame, q in zip(frames, _interpolate(result, result.t[0] + frames / fps), strict=True):
+            viz.viewer = animation.at_frame(vis, float(frame))
+            viz.display(q)
+    finally:
+        viz.viewer = live
+    return animation
+
+
+class _RecordingWindow:
+    """Stands in for meshcat's ``ViewerWindow``: keeps each command as msgpack bytes.
+
+    The animation is packed in single precision (keyframe times and transforms, ample for
+    display) to keep the file small; everything else as meshcat itself packs it.
+    """
+
+    def __init__(self) -> None:
+        self.commands: list[bytes] = []
+
+    def send(self, command: Any) -> None:
+        import umsgpack
+
+        lowered = command.lower()
+        precision = "single" if lowered["type"] == "set_animation" else "double"
+        self.commands.append(umsgpack.packb(lowered, force_float_precision=precision))
+
+
+_PAGE = """<!DOCTYPE html>
+<html>
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+body {{ margin: 0; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#scara-pin-legend {{ position: absolute; left: 8px; bottom: 8px; font: 13px sans-serif;
+  background: rgba(255, 255, 255, 0.8); padding: 4px 8px; border-radius: 4px; }}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<div id="scara-pin-legend">{legend}</div>
+<script>{viewer_js}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+{commands}.forEach(function (b64) {{
+  var bin = atob(b64), bytes = new Uint8Array(bin.length);
+  for (var i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+  viewer.handle_command_bytearray(bytes);
+}});
+</script>
+</body>
+</html>
+"""
+
+
+def playback_html(
+    result: SimulationResult,
+    *,
+    fps: float = 30.0,
+    loop: bool = True,
+    robot: Robot | None = None,
+    title: str = "scara_pin",
+) -> str:
+    """Return the standalone HTML page of :func:`export_html` as a string.
+
+    Parameters are those of :func:`export_html`; ``title`` is the page title.
+    """
+    meshcat = _meshcat()
+    fps = _positive("fps", fps)
+    robot = load_robot() if robot is None else robot
+    result.check_joint_names(robot.joint_names)
+    viewer_js = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    if not viewer_js.is_file():
+        raise MissingDependencyError(f"meshcat's viewer script {viewer_js} is missing: reinstall meshcat")
+    window = _RecordingWindow()
+    vis = meshcat.Visualizer(window=window)
+    viz = _load_scene(vis, robot)
+    _draw_paths(vis, result, robot)
+    viz.display(result.q[0])
+    vis.set_animation(_animation(viz, vis, result, fps), play=True, repetitions=math.inf if loop else 1)
+    legend = (
+        f'<span style="color:#{DESIRED_PATH_COLOR:06x}">&#9632; desired</span> '
+        f'<span style="color:#{ACTUAL_PATH_COLOR:06x}">&#9632; actual</span> end-effector path; '
+        f"{result.duration:g} s, {result.t.shape[0]} samples, played at {fps:g} frames/s"
+    )
+    return _PAGE.format(
+        title=html.escape(title),
+        legend=legend,
+        viewer_js=viewer_js.read_text(encoding="utf-8").replace("</script", "<\\/script"),
+        commands=json.dumps([base64.b64encode(c).decode("ascii") for c in window.commands]),
+    )
+
+
+def export_html(
+    result: SimulationResult,
+    path: str | PathLike[str],
+    *,
+    fps: float = 30.0,
+    loop: bool = True,
+    robot: Robot | None = None,
+) -> Path:
+    """Write a self-contained HTML file that plays ``result`` in any browser, offline.
+
+    The page holds meshcat's viewer script and the recorded scene: the arm, the desired and
+    actual end-effector paths, and a meshcat animation of the whole run with its timeline
+    controls (Open Controls → Animations). It needs no server and no network. A 10 s run at
+    1 kHz gives a file of about 1.2 MB at ``fps=30``, 0.85 MB of it meshcat's viewer.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run to play; its joint names must be the robot's.
+    path : str or path-like
+        Output file, written atomically (a killed export leaves no partial file).
+    fps : float
+        Animation keyframes per second of simulated time, in [1/s]; joint positions are
+        linearly interpolated to these instants, the browser interpolates between them.
+    loop : bool
+        Repeat the animation forever (``True``) or play it once.
+    robot : Robot, optional
+        The arm to draw; defaults to :func:`scara_pin.load_robot`.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Raises
+    ------
+    ResultFileError
+        If ``result`` comes from a robot with other joints.
+    ParameterError
+        If ``fps`` is not a finite positive number.
+    MissingDependencyError
+        If meshcat is not installed.
+    """
+    page = playback_html(result, fps=fps, loop=loop, robot=robot, title=f"scara_pin: {Path(path).stem}")
+    return atomic_write_bytes(path, lambda fh: fh.write(page.encode("utf-8")))
+
+
+def playback_cell(
+    result: SimulationResult,
+    *,
+    fps: float = 30.0,
+    loop: bool = True,
+    robot: Robot | None = None,
+    height: int = 400,
+) -> Any:
+    """Show the :func:`export_html` page inline in Jupyter, ``height`` pixels tall.
+
+    Works with a remote kernel too (no server: the page travels with the notebook output).
+    Returns an ``IPython.display.HTML``; make it the last expression of a cell.
+    """
+    from IPython.display import HTML
+
+    page = playback_html(result, fps=fps, loop=loop, robot=robot)
+    return HTML(  # type: ignore[no-untyped-call]
+        f'<div style="height: {int(height)}px; width: 100%">'
+        f'<iframe srcdoc="{html.escape(page, quote=True)}" '
+        'style="width: 100%; height: 100%; border: none"></iframe></div>'
+    )
+
+
+class Viewer:
+    """A live meshcat viewer of the arm, served on 127.0.0.1 only.
+
+    Open :attr:`url` in a browser on this machine (or :meth:`open`, or
+    :meth:`jupyter_cell` in a notebook); from a remote machine tunnel the port (``ssh -L``)
+    or use :func:`export_html`. The server process ends with :meth:`close`, when the viewer
+    is garbage-collected, or when this Python process exits or dies.
+
+    Parameters
+    ----------
+    robot : Robot, optional
+        The arm to show; defaults to :func:`scara_pin.load_robot`.
+    port : int, optional
+        HTTP/WebSocket port; ``None`` takes the first free one from 7000 upwards (and
+        :attr:`notice` says so when 7000 was taken). A port in use raises ``ViewerError``.
+
+    Attributes
+    ----------
+    robot : Robot
+        The arm shown.
+    notice : str
+        Where the viewer is served (printed on start).
+    q : ndarray, shape (3,)
+        The configuration shown last, [rad, rad, m].
+
+    Raises
+    ------
+    ViewerError
+        If the server cannot start (e.g. the requested port is in use).
+    MissingDependencyError
+        If meshcat is not installed.
+    """
+
+    def __init__(self, robot: Robot | None = None, *, port: int | None = None) -> None:
+        _meshcat()
+        from .meshcat_server import LoopbackServer
+
+        self.robot = load_robot() if robot is None else robot
+        self._server = LoopbackServer(port)
+        self._finalizer = weakref.finalize(self, self._server.stop)
+        try:
+            with self._server.talking():
+                self._vis = self._server.connect()
+                self._viz = _load_scene(self._vis, self.robot)
+        except BaseException:
+            self.close()
+            raise
+        self.notice = self._server.notice
+        print(self.notice)
+        self.q: Array = np.zeros(self.robot.model.nq)
+        self.display(self.q)
+
+    def __repr__(self) -> str:
+        state = self.url if self._finalizer.alive else "closed"
+        return f"Viewer({state})"
+
+    def __enter__(self) -> Viewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def url(self) -> str:
+        """The viewer page, ``http://127.0.0.1:PORT/static/``."""
+        return str(self._server.web_url)
+
+    @property
+    def zmq_url(self) -> str:
+        """The server's command socket, for ``meshcat.Visualizer(zmq_url=...)`` to add objects."""
+        return str(self._server.zmq_url)
+
+    @property
+    def server_pid(self) -> int:
+        """Process id of the meshcat server."""
+        return self._server.pid
+
+    def display(self, q: ArrayLike) -> None:
+        """Show the arm at joint positions ``q`` = (θ1 [rad], θ2 [rad], Δd3 [m])."""
+        q_checked = as_joint_array(q, "q", n=self.robot.model.nq, max_ndim=1)
+        with self._server.talking():
+            self._viz.display(q_checked)
+        self.q = q_checked
+
+    def show_paths(self, result: SimulationResult) -> None:
+        """Draw the desired (green) and actual (magenta) end-effector paths of ``result``."""
+        result.check_joint_names(self.robot.joint_names)
+        with self._server.talking():
+            _draw_paths(self._vis, result, self.robot)
+
+    def play(self, result: SimulationResult, *, speed: float = 1.0, fps: float = 30.0) -> None:
+        """Replay ``result`` in real time, scaled by ``speed``, after drawing its paths.
+
+        Every ``1 / fps`` s of wall-clock time the arm is shown at the (interpolated) actual
+        configuration of simulated time ``t[0] + speed × elapsed``; frames that would come late
+        are skipped, so the replay keeps to the clock. It ends on the last sample.
+
+        Parameters
+        ----------
+        result : SimulationResult
+            The run; its joint names must be the robot's (else ``ResultFileError``).
+        speed : float
+            Simulated seconds per wall-clock second (2.0 plays twice as fast).
+        fps : float
+            Display updates per wall-clock second, in [1/s].
+        """
+        speed, period = _positive("speed", speed), 1.0 / _positive("fps", fps)
+        self.show_paths(result)
+        start, frame = time.perf_counter(), 0
+        while (elapsed := (time.perf_counter() - start) * speed) < result.duration:
+            self.display(_interpolate(result, np.array([result.t[0] + elapsed]))[0])
+            frame += 1
+            time.sleep(max(0.0, start + frame * period - time.perf_counter()))
+        self.display(result.q[-1])
+
+    def wait_for_browser(self, timeout: float | None = None) -> bool:
+        """Block until a browser tab shows the viewer, at most ``timeout`` s; return whether one does."""
+        return self._server.wait_for_browser(timeout)
+
+    def open(self) -> None:
+        """Open :attr:`url` in the system's web browser."""
+        import webbrowser
+
+        webbrowser.open(self.url, new=2)
+
+    def jupyter_cell(self, height: int = 400) -> Any:
+        """Embed the live viewer in a Jupyter cell (an ``IPython.display.HTML`` iframe).
+
+        The notebook's browser must run on this machine (the server is loopback-only);
+        otherwise use :func:`playback_cell`.
+        """
+        return self._vis.jupyter_cell(height=height)
+
+    def close(self) -> None:
+        """Stop the server and disconnect (idempotent)."""
+        self._finalizer()

@@ -1,0 +1,205 @@
+"""Meshcat playback in a real headless browser: Debian's Chromium driven by PyPI playwright.
+
+Nothing is installed here. Locally the tests skip when Chromium or playwright is missing; in
+CI (``CI=true``) they fail instead, so they can never be skipped there unnoticed.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+import scara_pin
+from scara_pin import closed_form
+from scara_pin.result import SimulationResult
+from scara_pin.urdf_io import pinocchio_visual_model
+from scara_pin.visualization import Viewer, export_html
+
+if TYPE_CHECKING:
+    from playwright.sync_api import BrowserContext, ConsoleMessage, Page, Route
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",  # WebGL on the CPU; --use-gl=swiftshader does not work
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+]
+CHANGED = 24
+"""A pixel differs when one of its RGB channels moves by more than this (of 255)."""
+
+Image = NDArray[np.int16]
+
+
+def require_browser() -> None:
+    missing = []
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        missing.append("PyPI playwright (pip install playwright; never `playwright install`)")
+    if not os.access(CHROMIUM, os.X_OK):
+        missing.append(f"Debian's Chromium at {CHROMIUM} (apt-get install -y chromium)")
+    if missing:
+        reason = "browser tests need " + " and ".join(missing)
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(f"{reason}; CI must run them", pytrace=False)
+        pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[BrowserContext]:
+    require_browser()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as pw:
+        context = pw.chromium.launch_persistent_context(
+            str(tmp_path_factory.mktemp("chromium-profile")),  # a fresh user-data-dir
+            executable_path=str(CHROMIUM),
+            args=CHROMIUM_FLAGS,
+            headless=True,
+            viewport={"width": 640, "height": 480},
+            service_workers="block",
+        )
+        yield context
+        context.close()
+
+
+@dataclass
+class Tab:
+    """A page whose errors and off-limits requests are recorded."""
+
+    page: Page
+    errors: list[str] = field(default_factory=list)
+    blocked: list[str] = field(default_factory=list)
+
+    def open(self, url: str, *, allow: str) -> Page:
+        """Load ``url``; abort and record every request not starting with ``allow``."""
+
+        def gate(route: Route) -> None:
+            if route.request.url.startswith(allow):
+                route.continue_()
+            else:
+                self.blocked.append(route.request.url)
+                route.abort()
+
+        self.page.route("**/*", gate)
+        self.page.goto(url)
+        return self.page
+
+    def screenshot(self) -> Image:
+        """The page as RGB pixels once two more frames have been drawn."""
+        from PIL import Image as PILImage
+
+        self.page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+        png = self.page.screenshot()
+        return np.asarray(PILImage.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+    def set_visible(self, path: str, visible: bool) -> None:
+        """Show or hide a meshcat scene node, as a set_property command would."""
+        self.page.evaluate(
+            "([path, visible]) => viewer.handle_command("
+            "{type: 'set_property', path: path, property: 'visible', value: visible})",
+            [path, visible],
+        )
+
+
+@pytest.fixture
+def tab(browser: BrowserContext) -> Iterator[Tab]:
+    page = browser.new_page()
+    watched = Tab(page)
+    page.on("pageerror", lambda e: watched.errors.append(f"page error: {e}"))
+
+    def on_console(message: ConsoleMessage) -> None:
+        # Chromium fetches /favicon.ico by itself; meshcat's server has none (a 404).
+        if message.type == "error" and not message.location["url"].endswith("/favicon.ico"):
+            watched.errors.append(f"console: {message.text} at {message.location}")
+
+    page.on("console", on_console)
+    yield watched
+    page.close()
+
+
+def changed(a: Image, b: Image) -> NDArray[np.bool_]:
+    return np.asarray(np.abs(a - b).max(axis=2) > CHANGED)
+
+
+@pytest.mark.parametrize("result_fixture", ["short_result", "thesis_result"])
+def test_exported_html_animates_offline(
+    tab: Tab, result_fixture: str, request: pytest.FixtureRequest, tmp_path: Path, robot: scara_pin.Robot
+) -> None:
+    result: SimulationResult = request.getfixturevalue(result_fixture)
+    path = export_html(result, tmp_path / "run.html", robot=robot)
+    page = tab.open(path.as_uri(), allow="file://")
+    page.wait_for_function("() => viewer.animator.actions.length > 0")
+    animator: dict[str, Any] = page.evaluate(
+        "({duration: viewer.animator.duration, clips: viewer.animator.actions.length,"
+        " timeline: viewer.animator.time_scrubber !== null})"
+    )
+    clips = pinocchio_visual_model(robot.model, robot.urdf_text).ngeoms  # one per visual
+    assert animator == {
+        "duration": pytest.approx(result.duration, rel=1e-6),
+        "clips": clips,
+        "timeline": True,
+    }
+    page.wait_for_function("() => viewer.animator.time > 0.2")  # it plays by itself
+    page.evaluate("viewer.animator.pause()")
+
+    page.evaluate("viewer.animator.seek(0.3)")
+    early = tab.screenshot()
+    page.evaluate("viewer.animator.seek(1.7)")
+    late = tab.screenshot()
+    tab.set_visible("/meshcat/scara", False)
+    no_arm = tab.screenshot()
+    tab.set_visible("/meshcat", False)
+    empty = tab.screenshot()
+
+    assert changed(early, empty).mean() > 0.01, "the scene looks like an empty meshcat scene"
+    moved = changed(early, late)
+    arm = changed(early, no_arm) | changed(late, no_arm)
+    assert moved.sum() > 300, "the arm does not move between t = 0.3 s and t = 1.7 s"
+    assert (moved & ~arm).sum() <= 0.01 * moved.sum(), "pixels changed away from the arm"
+    assert tab.errors == []
+    assert tab.blocked == []
+
+
+def test_live_viewer_updates_the_browser(tab: Tab, robot: scara_pin.Robot) -> None:
+    with Viewer(robot) as viewer:
+        origin = viewer.url.split("/static/")[0]
+        assert origin.startswith("http://127.0.0.1:")
+        page = tab.open(viewer.url, allow=origin + "/")
+        page.wait_for_function("() => viewer.connection && viewer.connection.readyState === 1")
+        assert viewer.wait_for_browser(timeout=5.0)
+
+        def show(q: list[float]) -> Image:
+            viewer.display(q)
+            x, y, z = closed_form.end_effector_position(np.array(q), robot.params)
+            # The tool sphere sits at the end-effector point: wait until the page has it there.
+            page.wait_for_function(
+                "([x, y, z]) => { const p = viewer.scene_tree.find("
+                "['meshcat', 'scara', 'visuals', 'link3_1']).object.position;"
+                " return Math.hypot(p.x - x, p.y - y, p.z - z) < 1e-6; }",
+                arg=[float(x), float(y), float(z)],
+            )
+            return tab.screenshot()
+
+        first = show([0.0, 0.0, 0.0])
+        second = show([1.2, -1.0, 0.15])
+        again = show([0.0, 0.0, 0.0])
+    assert changed(first, second).sum() > 300
+    assert changed(first, again).sum() <= 0.01 * changed(first, second).sum()
+    assert tab.errors == []
+    assert tab.blocked == []

@@ -1,0 +1,95 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scara_pin import ParameterError, Robot
+from scara_pin.control import PID, ComputedTorquePD, FuzzyComputedTorque, FuzzyGains, FuzzyPD, make_controller
+from scara_pin.tsk import thesis_fis
+
+
+def test_small_signal_gains_match_the_bandwidth() -> None:
+    """Along each input axis the thesis FIS is linear near 0: u = ω² e, u = 2ζω ė."""
+    g = FuzzyGains.from_bandwidth(
+        omega=(20.0, 30.0, 40.0), zeta=(1.0, 0.7, 0.5), error_range=(0.04, 0.04, 0.01)
+    )
+    fis = thesis_fis()
+    e = np.array([1e-4, -2e-4, 3e-5])
+    u_e = g.output * fis.evaluate(g.error * e, 0.0 * e)
+    np.testing.assert_allclose(u_e, np.array([400.0, 900.0, 1600.0]) * e, rtol=1e-9)
+    de = np.array([-1e-3, 2e-3, 1e-4])
+    u_de = g.output * fis.evaluate(0.0 * de, g.rate * de)
+    np.testing.assert_allclose(
+        u_de, 2 * np.array([1.0, 0.7, 0.5]) * np.array([20.0, 30.0, 40.0]) * de, rtol=1e-9
+    )
+
+
+def test_fuzzy_computed_torque_is_inverse_dynamics_at_zero_error(robot: Robot) -> None:
+    ctrl = FuzzyComputedTorque(robot)
+    q, v, a = np.array([0.3, -0.4, 0.05]), np.array([0.2, 0.1, -0.01]), np.array([1.0, -2.0, 0.3])
+    tau, u = ctrl(q, v, q, v, a)
+    np.testing.assert_array_equal(u, 0.0)
+    np.testing.assert_allclose(tau, robot.inverse_dynamics(q, v, a), rtol=0, atol=1e-12)
+
+
+def test_controllers_accept_batches_and_per_robot_gains(robot: Robot) -> None:
+    rng = np.random.default_rng(4)
+    q, v = rng.normal(scale=0.1, size=(5, 3)), rng.normal(scale=0.1, size=(5, 3))
+    qd, vd, ad = rng.normal(scale=0.1, size=(3, 3))
+    base = FuzzyGains.from_bandwidth()
+    scale = np.linspace(0.5, 1.5, 5)[:, None]
+    gains = FuzzyGains(
+        error=base.error * np.ones((5, 1)), rate=base.rate * np.ones((5, 1)), output=base.output * scale
+    )
+    ctrl = FuzzyComputedTorque(robot, gains=gains)
+    tau, u = ctrl(q, v, qd, vd, ad)
+    assert tau.shape == u.shape == (5, 3)
+    for i in range(5):
+        single = FuzzyComputedTorque(robot, gains=FuzzyGains(base.error, base.rate, base.output * scale[i]))
+        ti, ui = single(q[i], v[i], qd, vd, ad)
+        np.testing.assert_allclose(tau[i], ti, rtol=1e-13, atol=1e-12)
+        np.testing.assert_allclose(u[i], ui, rtol=1e-15, atol=0)
+    for c in (FuzzyPD(gravity_model=robot), PID(gravity_model=robot), ComputedTorquePD(robot)):
+        c.reset(5)
+        assert c(q, v, qd, vd, ad)[0].shape == (5, 3)
+
+
+def test_pid_integrates_the_error() -> None:
+    pid = PID(kp=1.0, ki=10.0, kd=0.0, period=0.01)
+    pid.reset()
+    e = np.array([0.1, 0.0, -0.2])
+    for _ in range(3):
+        tau, _ = pid(np.zeros(3), np.zeros(3), e, np.zeros(3), np.zeros(3))
+    np.testing.assert_allclose(tau, e + 10.0 * 3 * 0.01 * e, rtol=1e-14)
+
+
+def test_gravity_compensation_of_model_free_loops(robot: Robot) -> None:
+    q = np.array([0.1, 0.2, 0.05])
+    tau, u = FuzzyPD(gravity_model=robot)(q, np.zeros(3), q, np.zeros(3), np.zeros(3))
+    np.testing.assert_allclose(tau - u, robot.gravity(q), rtol=1e-15)
+    assert tau[2] == pytest.approx(robot.params.m3 * robot.params.g0)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: FuzzyGains(error=(1.0, 0.0, 1.0), rate=1.0, output=1.0),
+        lambda: FuzzyGains(error=1.0, rate=(1.0, np.nan, 1.0), output=1.0),
+        lambda: FuzzyGains(error=(1.0, 2.0), rate=1.0, output=1.0),
+        lambda: PID(kp=-1.0),
+        lambda: PID(period=0.0),
+    ],
+)
+def test_bad_gains_raise(make: object) -> None:
+    with pytest.raises(ParameterError):
+        make()  # type: ignore[operator]
+
+
+def test_make_controller(robot: Robot) -> None:
+    kinds = {
+        name: make_controller(name, robot).describe()["kind"]
+        for name in ("fuzzy-ct", "fuzzy-pd", "pid", "ct-pd")
+    }
+    assert kinds == {"fuzzy-ct": "fuzzy-ct", "fuzzy-pd": "fuzzy-pd", "pid": "pid", "ct-pd": "ct-pd"}
+    with pytest.raises(ParameterError, match="unknown controller"):
+        make_controller("lqr", robot)

@@ -1,0 +1,194 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
+from scara_pin.batch import simulate_batch
+from scara_pin.control import PID, FuzzyComputedTorque, FuzzyGains, make_controller
+from scara_pin.exceptions import SimulationDivergedError
+from scara_pin.metrics import REFERENCE_ERRORS, comparison_table, tracking_metrics
+from scara_pin.result import SimulationResult
+from scara_pin.simulation import simulate
+from scara_pin.trajectory import ThesisTrajectory
+
+THESIS_BOUND = 0.012  # thesis ch. 4: max tracking error of its TSK controller
+
+
+def test_thesis_reproduction_nominal(thesis_result: SimulationResult, robot: Robot) -> None:
+    """Acceptance: every joint ≤ 0.012 over the run, ≤ 1e-3 for t ≥ 1 s, torques never saturated."""
+    m = tracking_metrics(thesis_result)
+    assert thesis_result.t[-1] == pytest.approx(10.0) and len(thesis_result.t) == 10_001
+    for j in m.joints:
+        assert j.max_abs_position_error <= THESIS_BOUND, j
+        assert j.steady_max_abs_position_error <= 1e-3, j
+        assert j.max_abs_torque < j.effort_limit, j  # strictly: the limit was never reached
+    assert m.max_abs_position_error < 0.75 * THESIS_BOUND  # beats the thesis by a clear margin
+
+
+@pytest.mark.parametrize("mass_error", [0.2, -0.2])
+def test_thesis_reproduction_with_model_mismatch(robot: Robot, mass_error: float) -> None:
+    """Acceptance: plant payload m3 doubled and link masses 20 % off, controller model nominal."""
+    p = robot.params
+    plant = load_robot(params=p.with_payload(p.m3).with_mass_error(mass_error))
+    r = simulate(plant, FuzzyComputedTorque(robot), ThesisTrajectory(), 10.0)
+    m = tracking_metrics(r)
+    assert m.steady_max_abs_position_error <= THESIS_BOUND, m
+    assert m.within_effort_limits
+
+
+def test_model_based_loop_beats_model_free_ones(robot: Robot, thesis_result: SimulationResult) -> None:
+    runs = [tracking_metrics(thesis_result)] + [
+        tracking_metrics(simulate(robot, make_controller(name, robot), ThesisTrajectory(), 10.0))
+        for name in ("fuzzy-pd", "pid")
+    ]
+    assert [m.controller for m in runs] == ["fuzzy-ct", "fuzzy-pd", "pid"]
+    steady = [m.steady_max_abs_position_error for m in runs]
+    assert steady[0] < 0.2 * min(steady[1:])
+    table = comparison_table(runs)
+    for name in [*REFERENCE_ERRORS, "fuzzy-pd", "pid"]:
+        assert name in table
+
+
+def test_integrators_agree_on_a_smooth_plant() -> None:
+    """Without dry friction (a smooth ODE) Euler and RK4 converge to the same closed loop.
+
+    With sign(q̇) friction the ODE is discontinuous and explicit schemes differ near velocity
+    reversals; the default (Euler at the control period) is checked against finer steps there
+    only through the acceptance bounds.
+    """
+    smooth = load_robot(params=ScaraParameters(coulomb_friction=(0.0, 0.0, 0.0)))
+    ctrl = FuzzyComputedTorque(smooth)
+    ref = simulate(smooth, ctrl, ThesisTrajectory(), 2.0, dt=1e-4, integrator="rk4")
+    e_ref = np.abs(ref.q_d - ref.q).max()
+    for integrator, dt, rel in (("euler", 1e-3, 0.05), ("euler", 1e-4, 0.01), ("rk4", 1e-3, 0.001)):
+        run = simulate(smooth, ctrl, ThesisTrajectory(), 2.0, dt=dt, integrator=integrator)  # type: ignore[arg-type]
+        stride = round(dt / 1e-4)
+        assert np.abs(run.q_d - run.q).max() == pytest.approx(e_ref, rel=rel), (integrator, dt)
+        np.testing.assert_allclose(run.q, ref.q[::stride], rtol=0, atol=rel * e_ref)
+
+
+def test_zero_order_hold_and_saturation(robot: Robot) -> None:
+    weak = load_robot(params=ScaraParameters(effort_limit=(5.0, 5.0, 400.0)))
+    r = simulate(weak, FuzzyComputedTorque(robot, period=4e-3), ThesisTrajectory(), 0.2)
+    held = r.tau[:200].reshape(50, 4, 3)  # 201 samples: 50 full holds of 4 steps, then one more
+    np.testing.assert_array_equal(held, np.repeat(held[:, :1], 4, axis=1))
+    assert np.abs(r.tau[:, :2]).max() == 5.0  # saturated at the plant's limit
+    assert r.metadata["controller"]["period"] == 4e-3
+
+
+def test_noise_is_seeded(robot: Robot) -> None:
+    args = (robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 0.5)
+    a = simulate(*args, noise_std=1e-4, seed=1)
+    b = simulate(*args, noise_std=1e-4, seed=1)
+    c = simulate(*args, noise_std=1e-4, seed=2)
+    assert a == b
+    assert not np.array_equal(a.q, c.q)
+    clean = simulate(*args)
+    assert 0 < np.abs(a.q - clean.q).max() < 1e-3
+
+
+@pytest.fixture(scope="module")
+def strong_plant() -> Robot:
+    """Effort limits so large that saturation cannot tame an unstable loop."""
+    return load_robot(params=ScaraParameters(effort_limit=(1e12, 1e12, 1e12)))
+
+
+def test_divergence_raises_instead_of_nan(strong_plant: Robot) -> None:
+    wild = PID(kp=1e7, ki=0.0, kd=0.0)  # ω·dt > 2: semi-implicit Euler is unstable
+    with pytest.raises(SimulationDivergedError, match="diverged at t ="):
+        simulate(strong_plant, wild, ThesisTrajectory(), 1.0)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"duration": -1.0}, "duration"),
+        ({"dt": 0.0}, "dt"),
+        ({"duration": 1.0005}, "multiple of dt"),
+        ({"noise_std": [-1.0, 0.0, 0.0]}, "noise_std"),
+        ({"integrator": "leapfrog"}, "integrator"),
+    ],
+)
+def test_bad_arguments(robot: Robot, kwargs: dict[str, object], match: str) -> None:
+    args: dict[str, object] = {"duration": 1.0} | kwargs
+    with pytest.raises(ParameterError, match=match):
+        simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), **args)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="whole multiple of dt"):
+        simulate(robot, FuzzyComputedTorque(robot, period=1.5e-3), ThesisTrajectory(), 1.0)
+
+
+def test_saved_run_reloads_bit_identical(thesis_result: SimulationResult, tmp_path: Path) -> None:
+    back = SimulationResult.load(thesis_result.save(tmp_path / "thesis.npz"))
+    assert back == thesis_result
+    assert back.metadata["controller"]["kind"] == "fuzzy-ct"
+    assert back.metadata["versions"]["pin"]
+
+
+def test_batch_of_one_equals_simulate(robot: Robot) -> None:
+    ctrl = FuzzyComputedTorque(robot)
+    single = simulate(robot, ctrl, ThesisTrajectory(), 1.0)
+    batch = simulate_batch(robot, ctrl, ThesisTrajectory(), 1.0, batch=1)
+    assert batch.q is not None
+    np.testing.assert_allclose(batch.q[0], single.q, rtol=0, atol=1e-12)
+    m = tracking_metrics(single)
+    np.testing.assert_allclose(
+        batch.metrics.max_abs_position_error[0], [j.max_abs_position_error for j in m.joints], rtol=1e-9
+    )
+    np.testing.assert_allclose(
+        batch.metrics.rms_position_error[0], [j.rms_position_error for j in m.joints], rtol=1e-9
+    )
+
+
+def test_batch_with_different_plants_and_gains(robot: Robot) -> None:
+    p = robot.params
+    plants = [robot, load_robot(params=p.with_payload(1.0)), robot, load_robot(params=p.with_mass_error(0.2))]
+    base = FuzzyGains.from_bandwidth()
+    scale = np.array([[1.0], [1.0], [0.5], [2.0]])
+    gains = FuzzyGains(base.error * np.ones((4, 1)), base.rate * np.ones((4, 1)), base.output * scale)
+    batch = simulate_batch(
+        plants,
+        FuzzyComputedTorque(robot, gains=gains),
+        ThesisTrajectory(),
+        1.0,
+        record="decimated",
+        decimate=10,
+    )
+    assert batch.q is not None and batch.q.shape == (4, 101, 3)
+    for i in range(4):
+        one = simulate(
+            plants[i],
+            FuzzyComputedTorque(robot, gains=FuzzyGains(base.error, base.rate, base.output * scale[i])),
+            ThesisTrajectory(),
+            1.0,
+        )
+        np.testing.assert_allclose(batch.q[i], one.q[::10], rtol=0, atol=1e-10)
+        assert batch.result(i).metadata["plant"]["m3"] == plants[i].params.m3
+
+
+def test_batch_metrics_only_matches_full(robot: Robot) -> None:
+    args = (robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 1.0)
+    full = simulate_batch(*args, batch=3)
+    lean = simulate_batch(*args, batch=3, record="metrics")
+    assert lean.q is None and lean.t.size == 0
+    for k in (
+        "max_abs_position_error",
+        "steady_max_abs_position_error",
+        "rms_position_error",
+        "max_abs_torque",
+    ):
+        np.testing.assert_array_equal(getattr(lean.metrics, k), getattr(full.metrics, k))
+    with pytest.raises(ParameterError, match="metrics only"):
+        lean.result(0)
+
+
+def test_batch_divergence_mark_or_raise(strong_plant: Robot) -> None:
+    ctrl = PID(kp=np.array([[1800.0, 360.0, 3000.0], [1e7, 1e7, 1e7]]), ki=0.0, kd=(150.0, 30.0, 250.0))
+    with pytest.raises(SimulationDivergedError, match="robot 1 of the batch"):
+        simulate_batch(strong_plant, ctrl, ThesisTrajectory(), 0.5, batch=2)
+    out = simulate_batch(strong_plant, ctrl, ThesisTrajectory(), 0.5, batch=2, on_divergence="mark")
+    assert out.metrics.diverged.tolist() == [False, True]
+    assert np.isinf(out.metrics.max_abs_position_error[1]).all()
+    assert np.isfinite(out.metrics.max_abs_position_error[0]).all()
