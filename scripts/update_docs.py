@@ -10,11 +10,10 @@ Run from anywhere: ``python scripts/update_docs.py``. Tests fail when these are 
 
 from __future__ import annotations
 
-import re
-from pathlib import Path
-
 import contextlib
 import io
+import re
+from pathlib import Path
 
 from scara_pin.cli import main as cli
 from scara_pin.errata import errata_markdown, errata_summary_markdown
