@@ -215,25 +215,14 @@ def mass_matrix(q: ArrayLike, params: ScaraParameters, *, printed: bool = False)
     """
     if not printed:
         return link_mass_matrix(q, params) + np.diag(params.armature)
-    _, _, c2, _, _, _, q3 = _trig(q)
+    _, _, c2, _, _, _, _ = _trig(q)
     p = params
-    l1, l2, m1, m2, m3 = p.l1, p.l2, p.m1, p.m2, p.m3
-    j1, j2, j3 = p.armature
-    z = np.zeros_like(c2)
-    d11 = (
-        m1 * l1**2 / 3
-        + m2 * l2**2 / 3
-        + m2 * l1**2
-        + m2 * l1 * l2 * c2
-        + m2 * l2**2
-        + 2 * m3 * l1 * l2 * c2
-        + m3 * l1**2
-        + j1
+    D = link_mass_matrix(q, params, printed=True) + np.diag(p.armature)  # D11: A.42's + N1² J1
+    D[..., 0, 1] = D[..., 1, 0]  # (A.44) prints for D12 what (A.42) prints for D21
+    D[..., 1, 0] = (
+        p.m2 * p.l2**2 / 3 + 0.5 * p.m2 * p.l1 * p.l2 * c2 + p.m3 * p.l2**2 + p.m3 * p.l2 * p.l2 * c2
     )
-    d12 = m2 * l2**2 / 3 + 0.5 * m2 * l1 * l2 * c2 + m3 * l2**2 + m3 * l1 * l2 * c2
-    d21 = m2 * l2**2 / 3 + 0.5 * m2 * l1 * l2 * c2 + m3 * l2**2 + m3 * l2 * l2 * c2
-    d22 = m2 * l2**2 / 3 + m3 * l2**2 + j2 + z
-    return _matrix([[d11, d12, z], [d21, d22, z], [z, z, m3 + j3 + z]], q3)
+    return D
 
 
 def coriolis_centrifugal(

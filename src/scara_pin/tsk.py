@@ -26,16 +26,25 @@ block (a loop over blocks, not samples) so that the temporaries stay in cache.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Literal, TypeVar, cast, overload
+from typing import Literal, cast, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import ParameterError, StateError
+from .fuzzy_sets import (
+    FuzzyInput,
+    Gaussian,
+    MembershipFunction,
+    Trapezoid,
+    Triangle,
+    TSKOutput,
+    _readonly,
+    _require_finite,
+)
 
 __all__ = [
     "THESIS_OUTPUT_CONSTANTS",
@@ -56,12 +65,9 @@ __all__ = [
 FloatArray = NDArray[np.float64]
 AndMethod = Literal["min", "product"]
 EvalPath = Literal["auto", "fast", "general"]
-_A = TypeVar("_A", bound=np.ndarray)
 _Kernel = Callable[[FloatArray, FloatArray, tuple[int, ...]], FloatArray]
 
 _BLOCK = 4096  # points per block: the measured optimum, temporaries stay in L2 (2.5x one pass)
-_COVERAGE_FLOOR = 1e-6  # required max_k mu_k(x) at every point of a universe
-_COVERAGE_GRID = 2001  # grid points of the coverage check, plus every breakpoint
 _EVEN_RTOL = 1e-14  # knots this close to an even grid use the affine cell lookup
 
 THESIS_UNIVERSE: tuple[float, float] = (-90.0, 90.0)
@@ -77,302 +83,6 @@ Only PS = 0.0431 is printed (§3.3.6.2(b): "If (Error is PS) and (D-Error is ZE)
 (Position = 0.0431)"). The others are a documented assumption, symmetric and evenly spaced:
 NS = -PS, ZE = 0, PL = -NL = 2 PS (Fig. 3.15 is not reproduced in the source).
 """
-
-
-def _readonly(a: _A) -> _A:
-    a.setflags(write=False)
-    return a
-
-
-class _Term:
-    """Shared behaviour of the membership functions (frozen dataclasses below)."""
-
-    def __post_init__(self) -> None:
-        for name in self.__dataclass_fields__:  # type: ignore[attr-defined]
-            value = float(getattr(self, name))
-            if math.isnan(value):
-                raise ParameterError(f"{type(self).__name__}.{name} is NaN; give a number")
-            object.__setattr__(self, name, value)
-
-    def __call__(self, x: ArrayLike) -> FloatArray:
-        """Membership of raw ``x`` (no range lock); same shape as ``x``."""
-        a = np.asarray(x, dtype=np.float64)
-        _require_finite(a, "x")
-        family = _Family.build((cast(MembershipFunction, self),))[0]
-        return family(a.reshape(-1)).reshape(a.shape)
-
-
-@dataclass(frozen=True)
-class Triangle(_Term):
-    """Triangle: 0 at ``a``, 1 at the peak ``b``, 0 at ``c``; finite ``a < b < c``.
-
-    For a flat edge at a universe boundary use a :class:`Trapezoid` shoulder.
-    """
-
-    a: float
-    b: float
-    c: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if not (math.isfinite(self.a) and math.isfinite(self.c) and self.a < self.b < self.c):
-            raise ParameterError(f"{self}: need finite a < b < c")
-
-    @property
-    def peak(self) -> float:
-        """Abscissa of membership 1; orders the terms of a variable."""
-        return self.b
-
-    @property
-    def edges(self) -> tuple[float, float, float, float]:
-        """Trapezoid form ``(a, b, b, c)``."""
-        return (self.a, self.b, self.b, self.c)
-
-
-@dataclass(frozen=True)
-class Trapezoid(_Term):
-    """Trapezoid: rises on ``[a, b]``, 1 on ``[b, c]``, falls on ``[c, d]``.
-
-    Finite ``a < b <= c < d``, or a shoulder (the fuzzylite convention): ``a = b = -inf`` is
-    1 for every ``x <= c``, ``c = d = +inf`` is 1 for every ``x >= b``.
-    """
-
-    a: float
-    b: float
-    c: float
-    d: float
-
-    @classmethod
-    def left_shoulder(cls, top: float, foot: float) -> Trapezoid:
-        """1 for ``x <= top``, falling linearly to 0 at ``foot`` (thesis NL)."""
-        return cls(-math.inf, -math.inf, top, foot)
-
-    @classmethod
-    def right_shoulder(cls, foot: float, top: float) -> Trapezoid:
-        """0 at ``foot``, rising linearly to 1 at ``top`` and beyond (thesis PL)."""
-        return cls(foot, top, math.inf, math.inf)
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        a, b, c, d = self.edges
-        rise_ok = a == b == -math.inf or (math.isfinite(a) and a < b)
-        fall_ok = c == d == math.inf or (math.isfinite(d) and c < d)
-        core_ok = b <= c and b < math.inf and c > -math.inf and (b, c) != (-math.inf, math.inf)
-        if not (rise_ok and fall_ok and core_ok):
-            raise ParameterError(
-                f"{self}: need finite a < b <= c < d, or one shoulder a = b = -inf or c = d = +inf"
-            )
-
-    @property
-    def peak(self) -> float:
-        """Core midpoint, or the finite core end of a shoulder; orders the terms."""
-        if self.a == -math.inf:
-            return self.c
-        return self.b if self.d == math.inf else 0.5 * (self.b + self.c)
-
-    @property
-    def edges(self) -> tuple[float, float, float, float]:
-        """``(a, b, c, d)``."""
-        return (self.a, self.b, self.c, self.d)
-
-
-@dataclass(frozen=True)
-class Gaussian(_Term):
-    """Gaussian ``exp(-(x - mean)^2 / (2 sigma^2))``, finite ``mean``, finite ``sigma > 0``."""
-
-    mean: float
-    sigma: float
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        if not (math.isfinite(self.mean) and 0.0 < self.sigma < math.inf):
-            raise ParameterError(f"{self}: need a finite mean and 0 < sigma < inf")
-
-    @property
-    def peak(self) -> float:
-        """The mean; orders the terms."""
-        return self.mean
-
-
-MembershipFunction = Triangle | Trapezoid | Gaussian
-
-
-def _family_row(t: MembershipFunction) -> tuple[float, ...]:
-    """``(mean, sigma)`` or ``(b, b - a, c, d - c)``; a shoulder edge gets origin 0, width inf."""
-    if isinstance(t, Gaussian):
-        return (t.mean, t.sigma)
-    a, b, c, d = t.edges
-    rise = (0.0, math.inf) if a == -math.inf else (b, b - a)
-    fall = (0.0, math.inf) if d == math.inf else (c, d - c)
-    return (*rise, *fall)
-
-
-@dataclass(frozen=True)
-class _Family:
-    """Terms of one family evaluated together, sample axis last."""
-
-    index: NDArray[np.intp]  # positions of these terms in their variable
-    params: FloatArray  # (4, m, 1) rows b, b - a, c, d - c  |  (2, m, 1) rows mean, sigma
-    gaussian: bool
-
-    @classmethod
-    def build(cls, terms: tuple[MembershipFunction, ...]) -> tuple[_Family, ...]:
-        out = []
-        for gaussian in (False, True):
-            idx = [k for k, t in enumerate(terms) if isinstance(t, Gaussian) == gaussian]
-            if idx:
-                rows = np.array([_family_row(terms[k]) for k in idx], dtype=np.float64)
-                params = _readonly(np.ascontiguousarray(rows.T[:, :, None]))
-                out.append(cls(_readonly(np.array(idx, dtype=np.intp)), params, gaussian))
-        return tuple(out)
-
-    def __call__(self, x: FloatArray) -> FloatArray:
-        """Memberships ``(m, n)`` at the finite points ``x`` of shape ``(n,)``."""
-        if self.gaussian:
-            z: FloatArray = (x - self.params[0]) / self.params[1]
-            return np.exp(-0.5 * z * z)
-        b, rise, c, fall = self.params
-        mu: FloatArray = x - b
-        mu /= rise
-        mu += 1.0  # 1 + (x - b)/(b - a): exactly 0 at a and 1 at b; 1 for a shoulder
-        down = c - x
-        down /= fall
-        down += 1.0
-        np.minimum(mu, down, out=mu)
-        np.minimum(mu, 1.0, out=mu)  # max/min: np.clip costs 4x more on small inputs
-        np.maximum(mu, 0.0, out=mu)
-        return mu
-
-
-def _require_finite(a: FloatArray, label: str) -> None:
-    if not np.isfinite(a).all():
-        raise StateError(
-            f"{label} has {a.size - np.count_nonzero(np.isfinite(a))} non-finite value(s) "
-            f"(NaN or inf) among {a.size}; fuzzy inference needs finite inputs"
-        )
-
-
-def _check_names(where: str, name: str, names: tuple[str, ...], n: int) -> None:
-    if not all(isinstance(s, str) and s.isidentifier() for s in (name, *names)):
-        raise ParameterError(f"{where}: names must be identifiers (for FLL/.fis), got {names}")
-    if n == 0 or len(names) != n or len(set(names)) != n:
-        raise ParameterError(f"{where}: need {n} distinct term names, got {names}")
-
-
-@dataclass(frozen=True, eq=False)
-class FuzzyInput:
-    """An input variable: universe ``(lo, hi)`` and its named terms (fuzzylite InputVariable).
-
-    Validated: finite ``lo < hi``; strictly increasing term peaks; a left shoulder only first,
-    a right shoulder only last; coverage, ``max_k mu_k(x) >= 1e-6`` on a dense grid of
-    ``[lo, hi]`` plus every breakpoint (exact for piecewise-linear terms).
-    """
-
-    name: str
-    universe: tuple[float, float]
-    terms: tuple[MembershipFunction, ...]
-    term_names: tuple[str, ...]
-    _families: tuple[_Family, ...] = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        lo, hi = (float(v) for v in self.universe)
-        terms, names = tuple(self.terms), tuple(self.term_names)
-        for attr, value in (("universe", (lo, hi)), ("terms", terms), ("term_names", names)):
-            object.__setattr__(self, attr, value)
-        where = f"input {self.name!r}"
-        _check_names(where, self.name, names, len(terms))
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ParameterError(f"{where}: universe {self.universe} needs finite lo < hi")
-        if not all(isinstance(t, Triangle | Trapezoid | Gaussian) for t in terms):
-            raise ParameterError(f"{where}: terms must be Triangle, Trapezoid or Gaussian")
-        peaks = [t.peak for t in terms]
-        if any(p >= q for p, q in itertools.pairwise(peaks)):
-            raise ParameterError(f"{where}: term peaks {peaks} must strictly increase")
-        edges = np.array([t.edges for t in terms if not isinstance(t, Gaussian)]).reshape(-1, 4)
-        left = [isinstance(t, Trapezoid) and t.a == -math.inf for t in terms]
-        right = [isinstance(t, Trapezoid) and t.d == math.inf for t in terms]
-        if any(left[1:]) or any(right[:-1]):
-            raise ParameterError(f"{where}: only the first/last term may be a left/right shoulder")
-        object.__setattr__(self, "_families", _Family.build(terms))
-        grid = np.union1d(np.linspace(lo, hi, _COVERAGE_GRID), edges[np.isfinite(edges)])
-        grid = grid[(grid >= lo) & (grid <= hi)]
-        top = self._rows(grid).max(axis=0)
-        if top.min() < _COVERAGE_FLOOR:
-            raise ParameterError(
-                f"{where}: no term covers x = {float(grid[top.argmin()])!r} (max membership "
-                f"{top.min():.3g} < {_COVERAGE_FLOOR}); widen or add terms to cover {self.universe}"
-            )
-
-    def _rows(self, x: FloatArray) -> FloatArray:
-        """Memberships ``(n_terms, n)`` at the finite points ``x`` of shape ``(n,)``."""
-        if len(self._families) == 1:
-            return self._families[0](x)
-        out = np.empty((len(self.terms), x.size))
-        for family in self._families:  # two: piecewise linear and Gaussian
-            out[family.index] = family(x)
-        return out
-
-    def _ruspini_knots(self) -> FloatArray | None:
-        """Return the term peaks if the terms are a Ruspini partition with knots there, else None.
-
-        On ``[lo, hi]`` at most two adjacent terms are nonzero, linear between consecutive
-        peaks ``lo <= p[0] < ... < p[-1] <= hi`` and summing to 1: triangles
-        ``(p[k-1], p[k], p[k+1])`` inside, a first term with core ``[<= lo, p[0]]`` reaching
-        0 at ``p[1]``, the mirror image last.
-        """
-        edges = [t.edges for t in self.terms if not isinstance(t, Gaussian)]
-        if len(edges) < 2 or len(edges) < len(self.terms):
-            return None
-        a, b, c, d = np.array(edges).T
-        knots = np.concatenate(([c[0]], b[1:]))
-        lo, hi = self.universe
-        ok = (
-            b[0] <= lo <= knots[0]  # inside [lo, hi], clipping to the knots = locking the range
-            and knots[-1] <= hi <= c[-1]
-            and np.array_equal(b[1:-1], c[1:-1])
-            and np.array_equal(a[1:], knots[:-1])
-            and np.array_equal(d[:-1], knots[1:])
-        )
-        return knots if ok else None
-
-
-@dataclass(frozen=True, eq=False)
-class TSKOutput:
-    """The output terms: ``z_k = slopes[k, 0] x1 + slopes[k, 1] x2 + constants[k]``.
-
-    ``slopes=None`` is zero order (constants only, the thesis §3.3.3.3); ``x1``, ``x2`` are
-    the inputs clipped to their universes. Arrays are stored read-only.
-    """
-
-    name: str
-    term_names: tuple[str, ...]
-    constants: FloatArray
-    slopes: FloatArray | None = None
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "term_names", tuple(self.term_names))
-        n = len(self.term_names)
-        _check_names(f"output {self.name!r}", self.name, self.term_names, n)
-        for attr, shape in (("constants", (n,)), ("slopes", (n, 2))):
-            if getattr(self, attr) is None:
-                continue
-            arr = np.array(getattr(self, attr), dtype=np.float64)
-            if arr.shape != shape or not np.isfinite(arr).all():
-                raise ParameterError(
-                    f"output {self.name!r}: {attr} must be finite with shape {shape} (a row "
-                    f"per term name), got shape {arr.shape}"
-                )
-            object.__setattr__(self, attr, _readonly(arr))
-
-    @property
-    def order(self) -> int:
-        """0 for constant consequents, 1 for linear ones."""
-        return 0 if self.slopes is None else 1
-
-    def coefficients(self) -> FloatArray:
-        """``(n_terms, 3)`` array of ``(p, q, r)`` per output term."""
-        pq = np.zeros((len(self.constants), 2)) if self.slopes is None else self.slopes
-        return np.column_stack((pq, self.constants))
 
 
 @dataclass(frozen=True)
@@ -601,77 +311,20 @@ class TSKFis:
         X1, X2 = np.meshgrid(*(np.linspace(*v.universe, n) for v in self.inputs), indexing="ij")
         return X1, X2, self.evaluate(X1, X2)
 
-    def _output_range(self) -> tuple[float, float]:
-        corners = np.array(np.meshgrid(*(v.universe for v in self.inputs))).reshape(2, 4)
-        z = self.output.coefficients() @ np.vstack((corners, np.ones(4)))
-        return float(z.min()), float(z.max())
-
     def to_fll(self) -> str:
         """FuzzyLite Language text that fuzzylite evaluates exactly like :meth:`evaluate`.
 
-        Inputs lock their range; conjunction Minimum or AlgebraicProduct; no implication, no
-        aggregation (every rule adds ``w_r z_r``); ``WeightedAverage TakagiSugeno``.
-        Numbers use ``repr`` (full precision, ``inf``/``-inf`` for shoulders).
+        See :func:`scara_pin.tsk_export.to_fll`.
         """
-        lines = [f"Engine: {self.name}"]
-        for v in self.inputs:
-            lo, hi = v.universe
-            lines += [f"InputVariable: {v.name}", "  enabled: true", f"  range: {_fll(lo, hi)}"]
-            lines.append("  lock-range: true")
-            for term_name, t in zip(v.term_names, v.terms, strict=True):
-                kind, params = _term_params(t)
-                lines.append(f"  term: {term_name} {kind} {_fll(*params)}")
-        lo, hi = self._output_range()
-        lines.append(
-            f"OutputVariable: {self.output.name}\n  enabled: true\n  range: {_fll(lo, hi)}\n"
-            "  lock-range: false\n  aggregation: none\n"
-            "  defuzzifier: WeightedAverage TakagiSugeno\n  default: nan\n  lock-previous: false"
-        )
-        for term_name, (p, q, r) in zip(self.output.term_names, self.output.coefficients(), strict=True):
-            term = f"Constant {_fll(r)}" if self.output.order == 0 else f"Linear {_fll(p, q, r)}"
-            lines.append(f"  term: {term_name} {term}")
-        conjunction = "Minimum" if self.and_method == "min" else "AlgebraicProduct"
-        lines.append(
-            f"RuleBlock: rules\n  enabled: true\n  conjunction: {conjunction}\n"
-            "  disjunction: none\n  implication: none\n  activation: General"
-        )
-        (v1, v2), out = self.inputs, self.output
-        lines += [
-            f"  rule: if {v1.name} is {v1.term_names[i]} and {v2.name} is {v2.term_names[j]} "
-            f"then {out.name} is {out.term_names[k]}"
-            for (i, j), k in np.ndenumerate(self.rules)
-        ]
-        return "\n".join(lines) + "\n"
+        from .tsk_export import to_fll
+
+        return to_fll(self)
 
     def to_fis(self) -> str:
-        """MATLAB Fuzzy Logic Toolbox ``.fis`` text (``Type='sugeno'``, ``'wtaver'``).
+        """MATLAB Fuzzy Logic Toolbox ``.fis`` text; see :func:`scara_pin.tsk_export.to_fis`."""
+        from .tsk_export import to_fis
 
-        Numbers use ``repr`` (full precision), shoulders ``-Inf``/``Inf``. MATLAB does not
-        lock the input range: clip the inputs to ``Range`` to reproduce :meth:`evaluate`.
-        """
-        and_or = ("min", "max") if self.and_method == "min" else ("prod", "probor")
-        lines = [
-            f"[System]\nName='{self.name}'\nType='sugeno'\nVersion=2.0\nNumInputs=2\n"
-            f"NumOutputs=1\nNumRules={self.rules.size}\nAndMethod='{and_or[0]}'\n"
-            f"OrMethod='{and_or[1]}'\nImpMethod='prod'\nAggMethod='sum'\nDefuzzMethod='wtaver'"
-        ]
-        mf_kinds = {"Triangle": "trimf", "Trapezoid": "trapmf", "Gaussian": "gaussmf"}
-        for k, v in enumerate(self.inputs, start=1):
-            lines.append(f"\n[Input{k}]\nName='{v.name}'\nRange={_mat(v.universe)}")
-            lines.append(f"NumMFs={len(v.terms)}")
-            for m, (term_name, t) in enumerate(zip(v.term_names, v.terms, strict=True), start=1):
-                kind, params = _term_params(t)
-                params = params[::-1] if kind == "Gaussian" else params  # gaussmf: [sigma mean]
-                lines.append(f"MF{m}='{term_name}':'{mf_kinds[kind]}',{_mat(params)}")
-        out = self.output
-        lines.append(f"\n[Output1]\nName='{out.name}'\nRange={_mat(self._output_range())}")
-        lines.append(f"NumMFs={len(out.term_names)}")
-        for m, (term_name, pqr) in enumerate(zip(out.term_names, out.coefficients(), strict=True), 1):
-            kind, params = ("constant", pqr[2:]) if out.order == 0 else ("linear", pqr)
-            lines.append(f"MF{m}='{term_name}':'{kind}',{_mat(tuple(params))}")
-        lines.append("\n[Rules]")
-        lines += [f"{i + 1} {j + 1}, {k + 1} (1) : 1" for (i, j), k in np.ndenumerate(self.rules)]
-        return "\n".join(lines) + "\n"
+        return to_fis(self)
 
 
 def _as_inputs(x1: ArrayLike, x2: ArrayLike) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:
@@ -682,23 +335,6 @@ def _as_inputs(x1: ArrayLike, x2: ArrayLike) -> tuple[FloatArray, FloatArray, tu
     except (TypeError, ValueError) as exc:
         raise StateError(f"x1, x2 must be real arrays of broadcastable shapes: {exc}") from exc
     return a1, a2, shape
-
-
-def _term_params(t: MembershipFunction) -> tuple[str, tuple[float, ...]]:
-    if isinstance(t, Gaussian):
-        return "Gaussian", (t.mean, t.sigma)
-    return ("Triangle", (t.a, t.b, t.c)) if isinstance(t, Triangle) else ("Trapezoid", t.edges)
-
-
-def _fll(*values: float) -> str:
-    """Format numbers for FLL at full precision (``repr``; shoulders give ``inf``/``-inf``)."""
-    return " ".join(repr(float(v)) for v in values)
-
-
-def _mat(values: tuple[float, ...]) -> str:
-    """Format a MATLAB row vector: full-precision numbers, ``Inf``/``-Inf``."""
-    words = [repr(float(v)) if math.isfinite(v) else ("Inf" if v > 0 else "-Inf") for v in values]
-    return "[" + " ".join(words) + "]"
 
 
 def thesis_fis(and_method: AndMethod = "min") -> TSKFis:

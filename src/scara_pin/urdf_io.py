@@ -14,7 +14,7 @@ import os
 import re
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from os import PathLike
 from pathlib import Path
@@ -132,6 +132,21 @@ def _captured_stderr() -> Iterator[io.StringIO]:
             sink.write(tmp.read().decode("utf-8", errors="replace"))
 
 
+def _pinocchio_call(build: Callable[[], Any], what: str) -> Any:
+    """Run a Pinocchio parser; on failure raise URDFError with what it printed on stderr."""
+    with _captured_stderr() as err:
+        try:
+            out = build()
+        except (ValueError, RuntimeError) as e:
+            failure: Exception | None = e
+        else:
+            failure = None
+    if failure is not None:
+        detail = err.getvalue().strip()
+        raise URDFError(f"{what}: {failure}" + (f"\nparser said: {detail}" if detail else "")) from failure
+    return out
+
+
 def pinocchio_model(text: str, *, source: str = "<string>") -> Any:
     """Build a ``pinocchio.Model`` from checked URDF text.
 
@@ -142,19 +157,7 @@ def pinocchio_model(text: str, *, source: str = "<string>") -> Any:
     """
     import pinocchio as pin
 
-    with _captured_stderr() as err:
-        try:
-            model = pin.buildModelFromXML(text)
-        except (ValueError, RuntimeError) as e:
-            failure: Exception | None = e
-        else:
-            failure = None
-    if failure is not None:
-        detail = err.getvalue().strip()
-        raise URDFError(
-            f"Pinocchio rejected URDF '{source}': {failure}" + (f"\nparser said: {detail}" if detail else "")
-        ) from failure
-    return model
+    return _pinocchio_call(lambda: pin.buildModelFromXML(text), f"Pinocchio rejected URDF '{source}'")
 
 
 def pinocchio_visual_model(model: Any, text: str, *, package_dirs: list[str] | None = None) -> Any:
@@ -167,18 +170,9 @@ def pinocchio_visual_model(model: Any, text: str, *, package_dirs: list[str] | N
     """
     import pinocchio as pin
 
-    with _captured_stderr() as err:
-        try:
-            geom = pin.buildGeomFromUrdfString(
-                model, text, pin.GeometryType.VISUAL, package_dirs=package_dirs or []
-            )
-        except (ValueError, RuntimeError) as e:
-            failure: Exception | None = e
-        else:
-            failure = None
-    if failure is not None:
-        detail = err.getvalue().strip()
-        raise URDFError(
-            f"Pinocchio could not build the visual model: {failure}" + (f"\n{detail}" if detail else "")
-        ) from failure
-    return geom
+    return _pinocchio_call(
+        lambda: pin.buildGeomFromUrdfString(
+            model, text, pin.GeometryType.VISUAL, package_dirs=package_dirs or []
+        ),
+        "Pinocchio could not build the visual model",
+    )
