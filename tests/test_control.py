@@ -93,3 +93,29 @@ def test_make_controller(robot: Robot) -> None:
     assert kinds == {"fuzzy-ct": "fuzzy-ct", "fuzzy-pd": "fuzzy-pd", "pid": "pid", "ct-pd": "ct-pd"}
     with pytest.raises(ParameterError, match="unknown controller"):
         make_controller("lqr", robot)
+
+
+@pytest.mark.parametrize("make", [FuzzyComputedTorque, ComputedTorquePD])
+def test_batched_closed_form_model_equals_pinocchio(robot: Robot, make: type) -> None:
+    """Batches evaluate the controller's model with the closed form: same τ as Pinocchio's RNEA."""
+    rng = np.random.default_rng(8)
+    q, v = rng.normal(scale=0.5, size=(200, 3)), rng.normal(scale=0.5, size=(200, 3))
+    qd, vd, ad = q + rng.normal(scale=0.01, size=(200, 3)), v + rng.normal(scale=0.1, size=(200, 3)), v
+    fast, _ = make(robot)(q, v, qd, vd, ad)
+    pinocchio, _ = make(robot, batch_dynamics="pinocchio")(q, v, qd, vd, ad)
+    np.testing.assert_allclose(fast, pinocchio, rtol=0, atol=1e-11)
+    single = np.stack([make(robot)(q[i], v[i], qd[i], vd[i], ad[i])[0] for i in range(200)])
+    np.testing.assert_allclose(fast, single, rtol=0, atol=1e-11)
+    with pytest.raises(ParameterError, match="batch_dynamics"):
+        make(robot, batch_dynamics="numba")
+
+
+def test_calling_a_controller_validates_its_inputs(robot: Robot) -> None:
+    from scara_pin import StateError
+
+    ctrl = FuzzyComputedTorque(robot)
+    z = np.zeros(3)
+    with pytest.raises(StateError, match="q must be finite"):
+        ctrl([0.0, np.nan, 0.0], z, z, z, z)
+    with pytest.raises(StateError, match="same shape"):
+        ctrl(np.zeros((2, 3)), z, z, z, z)

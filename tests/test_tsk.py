@@ -420,6 +420,12 @@ def test_fast_path_equals_general_path(make: object) -> None:
     scale = np.abs(general).max()
     np.testing.assert_allclose(fast, general, rtol=0, atol=1e-12 * scale)
     np.testing.assert_array_equal(fis.evaluate(x1, x2), fast)  # "auto" picks the fast path
+    # up to _POINTWISE points, "auto" evaluates point by point in Python floats: same values
+    points = np.array([fis.evaluate(a, b) for a, b in zip(x1[:3000], x2[:3000], strict=True)])
+    np.testing.assert_allclose(points, fast[:3000], rtol=0, atol=1e-12 * scale)
+    rows = zip(x1[:3000].reshape(-1, 3), x2[:3000].reshape(-1, 3), strict=True)
+    triples = np.stack([fis.evaluate(a, b) for a, b in rows])  # one robot's 3 joints per call
+    np.testing.assert_allclose(triples.reshape(-1), fast[:3000], rtol=0, atol=1e-12 * scale)
 
 
 def test_fast_path_detection() -> None:

@@ -183,48 +183,67 @@ def simulate_batch(
     rec = {k: np.empty((B, kept.size, 3)) for k in ("q", "v", "tau", "u")} if stride else {}
     e_max, e_sq, e_steady, de_max, tau_max = (np.zeros((B, 3)) for _ in range(5))
     alive = np.ones(B, dtype=bool)
+    any_dead = False
     q = np.tile(q_d[0], (B, 1))
     v = np.zeros((B, 3))
     tau = u = np.zeros((B, 3))
+    err, acc = np.empty((B, 3)), np.empty((B, 3))
+    neg_limit, trip = -limit, float(vmax.min())
+    single = groups[0][0] if len(groups) == 1 else None  # one shared plant: no gathering
+    compute = controller.compute
     controller.reset(B)
     steady = t >= STEADY_FROM
     for k in range(n + 1):
         if k % hold == 0:
-            qm, vm = (
-                (q, v)
-                if noise is None
-                else (q + rng.normal(0.0, noise[0], (B, 3)), v + rng.normal(0.0, noise[1], (B, 3)))
-            )
-            tau_cmd, u = controller(qm, vm, q_d[k], v_d[k], a_d[k])
-            tau = np.where(alive[:, None], np.clip(tau_cmd, -limit, limit), 0.0)
-        err = np.abs(q_d[k] - q)
+            if noise is None:
+                tau_cmd, u = compute(q, v, q_d[k], v_d[k], a_d[k])
+            else:
+                qm, vm = q + rng.normal(0.0, noise[0], (B, 3)), v + rng.normal(0.0, noise[1], (B, 3))
+                tau_cmd, u = compute(qm, vm, q_d[k], v_d[k], a_d[k])
+            tau = np.minimum(np.maximum(tau_cmd, neg_limit), limit)
+            if any_dead:
+                tau[~alive] = 0.0
+        np.subtract(q_d[k], q, out=err)
+        np.abs(err, out=err)
         np.maximum(e_max, err, out=e_max)
-        e_sq += err**2
         if steady[k]:
             np.maximum(e_steady, err, out=e_steady)
-        np.maximum(de_max, np.abs(v_d[k] - v), out=de_max)
-        np.maximum(tau_max, np.abs(tau), out=tau_max)
+        err *= err
+        e_sq += err
+        np.subtract(v_d[k], v, out=err)
+        np.abs(err, out=err)
+        np.maximum(de_max, err, out=de_max)
+        np.abs(tau, out=err)
+        np.maximum(tau_max, err, out=tau_max)
         if stride and k % stride == 0:
             j = k // stride
             rec["q"][:, j], rec["v"][:, j], rec["tau"][:, j], rec["u"][:, j] = q, v, tau, u
         if k == n:
             break
-        a = np.empty((B, 3))
-        for plant, idx in groups:
-            a[idx] = plant.forward_dynamics(q[idx], v[idx], tau[idx])
-        a[~alive] = 0.0
-        v = v + a * dt
-        q = q + v * dt
-        bad = alive & ~(np.all(np.abs(v) < vmax, axis=1) & np.all(np.isfinite(q), axis=1))
-        if bad.any():
-            i = int(np.argmax(bad))
-            if on_divergence == "raise":
-                raise SimulationDivergedError(
-                    f"robot {i} of the batch diverged at t = {t[k + 1]:.4g} s: q = {q[i].tolist()}, "
-                    f"q̇ = {v[i].tolist()}; lower the gains or pass on_divergence='mark'"
-                )
-            alive &= ~bad
-            q[bad], v[bad] = np.nan_to_num(q[bad]), 0.0
+        if single is not None:
+            a = single.forward_dynamics(q, v, tau, check=False)
+        else:
+            a = acc
+            for plant, idx in groups:
+                a[idx] = plant.forward_dynamics(q[idx], v[idx], tau[idx], check=False)
+        if any_dead:
+            a[~alive] = 0.0
+        a *= dt
+        v += a
+        np.multiply(v, dt, out=err)
+        q += err
+        if not np.abs(v).max() < trip:  # cheap, NaN-safe; the per-robot test only when it trips
+            bad = alive & ~(np.all(np.abs(v) < vmax, axis=1) & np.all(np.isfinite(q), axis=1))
+            if bad.any():
+                i = int(np.argmax(bad))
+                if on_divergence == "raise":
+                    raise SimulationDivergedError(
+                        f"robot {i} of the batch diverged at t = {t[k + 1]:.4g} s: q = {q[i].tolist()}, "
+                        f"q̇ = {v[i].tolist()}; lower the gains or pass on_divergence='mark'"
+                    )
+                alive &= ~bad
+                any_dead = True
+                q[bad], v[bad] = np.nan_to_num(q[bad]), 0.0
     dead = ~alive
     metrics = BatchMetrics(
         max_abs_position_error=np.where(dead[:, None], np.inf, e_max),

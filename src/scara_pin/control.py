@@ -1,9 +1,10 @@
 """Control laws with one small interface: ``controller(q, v, q_d, v_d, a_d) -> (tau, u)``.
 
 All controllers accept one robot, arrays of shape ``(3,)``, or a batch ``(B, 3)``; gains may
-be ``(3,)`` or ``(B, 3)`` (one row per robot). ``tau`` is the commanded joint effort in
-[N·m, N·m, N] before saturation; ``u`` is the controller's correction signal (documented per
-class). Errors are e = q_d - q and ė = q̇_d - q̇.
+be ``(3,)`` or ``(B, 3)`` (one row per robot). Calling a controller validates its inputs;
+simulators call :meth:`Controller.compute` directly with arrays they own. ``tau`` is the
+commanded joint effort in [N·m, N·m, N] before saturation; ``u`` is the controller's correction
+signal (documented per class). Errors are e = q_d - q and ė = q̇_d - q̇.
 
 - :class:`FuzzyComputedTorque` — the thesis structure (§3.3.6, Fig. 4.2-4.3): a TSK fuzzy
   controller per joint maps (G_e e, G_de ė) to an acceleration correction u inside a
@@ -18,12 +19,14 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .exceptions import ParameterError
+from . import closed_form
+from .arrays import as_joint_array
+from .exceptions import ParameterError, StateError
 from .robot import Robot
 from .tsk import TSKFis, thesis_fis
 
@@ -60,9 +63,26 @@ class Controller(ABC):
     def reset(self, batch: int | None = None) -> None:  # noqa: B027 - stateless controllers keep the default
         """Clear internal state before a run (``batch``: number of robots, or None for one)."""
 
+    def __call__(
+        self, q: ArrayLike, v: ArrayLike, q_d: ArrayLike, v_d: ArrayLike, a_d: ArrayLike
+    ) -> tuple[Array, Array]:
+        """Return the commanded effort ``tau`` and the correction signal ``u``.
+
+        Raises
+        ------
+        StateError
+            If an input is not ``(3,)`` or ``(B, 3)``, holds NaN/inf, or ``q`` and ``v`` differ
+            in shape.
+        """
+        qa, va = as_joint_array(q, "q", max_ndim=2), as_joint_array(v, "v", max_ndim=2)
+        if qa.shape != va.shape:
+            raise StateError(f"q and v must have the same shape, got {qa.shape} and {va.shape}")
+        desired = [as_joint_array(x, n, max_ndim=2) for x, n in ((q_d, "q_d"), (v_d, "v_d"), (a_d, "a_d"))]
+        return self.compute(qa, va, *desired)
+
     @abstractmethod
-    def __call__(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
-        """Return the commanded effort ``tau`` and the correction signal ``u``."""
+    def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
+        """Unchecked :meth:`__call__`: trusted float64 arrays, ``q``/``v`` of equal shape."""
 
     @abstractmethod
     def describe(self) -> dict[str, Any]:
@@ -145,6 +165,27 @@ class FuzzyGains:
         return {"G1,G3,G5 (error)": e, "G2,G4,G6 (rate)": r, "G7,G8,G9 (output)": o}
 
 
+BatchDynamics = Literal["closed-form", "pinocchio"]
+
+
+def _check_backend(name: str) -> BatchDynamics:
+    if name not in ("closed-form", "pinocchio"):
+        raise ParameterError(f"batch_dynamics must be 'closed-form' or 'pinocchio', got {name!r}")
+    return name  # type: ignore[return-value]
+
+
+def _inverse_dynamics(model: Robot, backend: BatchDynamics, q: Array, v: Array, a: Array) -> Array:
+    """Return the model's τ = RNEA(q, q̇, a) + f(q̇): Pinocchio for one robot, else ``backend``."""
+    if q.ndim == 2 and backend == "closed-form":
+        return closed_form.inverse_dynamics(q, v, a, model.params)
+    return model.inverse_dynamics(q, v, a, check=False)
+
+
+def _gravity(model: Robot, q: Array) -> Array:
+    """Return the model's g(q): Pinocchio for one robot, the (exact) closed form for batches."""
+    return closed_form.gravity(q, model.params) if q.ndim == 2 else model.gravity(q, check=False)
+
+
 def _fis_dict(fis: TSKFis) -> dict[str, Any]:
     return {"name": fis.name, "and_method": fis.and_method, "fll": fis.to_fll()}
 
@@ -170,6 +211,11 @@ class FuzzyComputedTorque(Controller):
         Defaults to :func:`scara_pin.tsk.thesis_fis`.
     period : float
         Sampling period in [s].
+    batch_dynamics : {"closed-form", "pinocchio"}
+        How a batch ``(B, 3)`` evaluates the model: the corrected closed form
+        (:func:`scara_pin.closed_form.inverse_dynamics`, equal to Pinocchio's RNEA to ~1e-13
+        and about twice as fast as ``rneaInParallel``) or Pinocchio. One robot always uses
+        Pinocchio's RNEA.
     """
 
     def __init__(
@@ -178,22 +224,25 @@ class FuzzyComputedTorque(Controller):
         gains: FuzzyGains | None = None,
         fis: TSKFis | None = None,
         period: float = 1e-3,
+        batch_dynamics: BatchDynamics = "closed-form",
     ) -> None:
         self.model = model
         self.fis = fis or thesis_fis()
         self.gains = gains or FuzzyGains.from_bandwidth(fis=self.fis)
         self.period = _period(period)
+        self.batch_dynamics = _check_backend(batch_dynamics)
 
-    def __call__(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
+    def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the acceleration correction u."""
         u = _fuzzy_u(self.fis, self.gains, q_d - q, v_d - v)
-        return self.model.inverse_dynamics(q, v, a_d + u), u
+        return _inverse_dynamics(self.model, self.batch_dynamics, q, v, a_d + u), u
 
     def describe(self) -> dict[str, Any]:
         """JSON-ready definition."""
         return {
             "kind": "fuzzy-ct",
             "period": self.period,
+            "batch_dynamics": self.batch_dynamics,
             "gains": self.gains.as_thesis_dict(),
             "model": _params_dict(self.model),
             "fis": _fis_dict(self.fis),
@@ -223,10 +272,10 @@ class FuzzyPD(Controller):
         self.gravity_model = gravity_model
         self.period = _period(period)
 
-    def __call__(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
+    def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the fuzzy effort u."""
         u = _fuzzy_u(self.fis, self.gains, q_d - q, v_d - v)
-        tau = u + self.gravity_model.gravity(q) if self.gravity_model is not None else u
+        tau = u + _gravity(self.gravity_model, q) if self.gravity_model is not None else u
         return tau, u
 
     def describe(self) -> dict[str, Any]:
@@ -274,12 +323,12 @@ class PID(Controller):
         """Zero the integrator."""
         self._integral = np.zeros(3) if batch is None else np.zeros((batch, 3))
 
-    def __call__(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
+    def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the PID effort u."""
         e = q_d - q
         self._integral = self._integral + e * self.period
         u = self.kp * e + self.ki * self._integral + self.kd * (v_d - v)
-        tau = u + self.gravity_model.gravity(q) if self.gravity_model is not None else u
+        tau = u + _gravity(self.gravity_model, q) if self.gravity_model is not None else u
         return tau, u
 
     def describe(self) -> dict[str, Any]:
@@ -298,26 +347,34 @@ class ComputedTorquePD(Controller):
     """Classical computed torque, τ = RNEA_model(q, q̇, q̈_d + Kp e + Kd ė) + f_model(q̇).
 
     ``u`` = Kp e + Kd ė is the acceleration correction in [rad/s², rad/s², m/s²];
-    defaults give critically damped error dynamics at ω = 25 rad/s.
+    defaults give critically damped error dynamics at ω = 25 rad/s. ``batch_dynamics`` as
+    for :class:`FuzzyComputedTorque`.
     """
 
     def __init__(
-        self, model: Robot, kp: ArrayLike = 625.0, kd: ArrayLike = 50.0, period: float = 1e-3
+        self,
+        model: Robot,
+        kp: ArrayLike = 625.0,
+        kd: ArrayLike = 50.0,
+        period: float = 1e-3,
+        batch_dynamics: BatchDynamics = "closed-form",
     ) -> None:
         self.model = model
+        self.batch_dynamics = _check_backend(batch_dynamics)
         self.kp, self.kd = _gain(kp, "kp"), _gain(kd, "kd", positive=False)
         self.period = _period(period)
 
-    def __call__(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
+    def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the acceleration correction u."""
         u = self.kp * (q_d - q) + self.kd * (v_d - v)
-        return self.model.inverse_dynamics(q, v, a_d + u), u
+        return _inverse_dynamics(self.model, self.batch_dynamics, q, v, a_d + u), u
 
     def describe(self) -> dict[str, Any]:
         """JSON-ready definition."""
         return {
             "kind": "ct-pd",
             "period": self.period,
+            "batch_dynamics": self.batch_dynamics,
             "kp": self.kp.tolist(),
             "kd": self.kd.tolist(),
             "model": _params_dict(self.model),

@@ -12,13 +12,12 @@ import os
 from collections.abc import Callable
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from . import closed_form
 from .arrays import as_joint_array
 from .exceptions import ParameterError, StateError
 from .parameters import ScaraParameters
@@ -58,6 +57,9 @@ class Robot:
         self.joint_names: tuple[str, ...] = tuple(model.names[1:])
         self.threads = max(1, min(os.cpu_count() or 1, 8))
         self._pool: Any = None
+        n = np.asarray(params.gear_ratio)
+        self._viscous = n**2 * np.asarray(params.viscous_friction)  # N² f_v, arm side (A.45)
+        self._coulomb = n * np.asarray(params.coulomb_friction)  # N f_c, arm side (A.45 corrected)
 
     def __repr__(self) -> str:
         src = str(self.urdf_path) if self.urdf_path is not None else "ScaraParameters"
@@ -110,26 +112,30 @@ class Robot:
             names=("q", "v"),
         )
 
-    def gravity(self, q: ArrayLike) -> Array:
-        """Generalised gravity g(q) in [N·m, N·m, N] (Pinocchio ``computeGeneralizedGravity``)."""
+    def gravity(self, q: ArrayLike, *, check: bool = True) -> Array:
+        """Generalised gravity g(q) in [N·m, N·m, N] (Pinocchio ``computeGeneralizedGravity``).
+
+        ``check=False`` skips input validation (for trusted float64 arrays in inner loops).
+        """
+        if not check and np.ndim(q) == 1:
+            return np.array(pin.computeGeneralizedGravity(self.model, self.data, q))
         return self._each(
             lambda qi: np.array(pin.computeGeneralizedGravity(self.model, self.data, qi)),
             q,
             names=("q",),
         )
 
-    def friction(self, v: ArrayLike) -> Array:
-        """Joint friction N² f_v q̇ + N f_c sign(q̇) in [N·m, N·m, N] (thesis eq. A.45, corrected)."""
-        out: Array = closed_form.friction(as_joint_array(v, "v", max_ndim=2), self.params)
+    def friction(self, v: ArrayLike, *, check: bool = True) -> Array:
+        """Joint friction N² f_v q̇ + N f_c sign(q̇) in [N·m, N·m, N] (thesis eq. A.45, corrected).
+
+        ``check=False`` skips input validation (for trusted float64 arrays in inner loops).
+        """
+        va = as_joint_array(v, "v", max_ndim=2) if check else cast(Array, v)
+        out: Array = self._viscous * va + self._coulomb * np.sign(va)
         return out
 
-    def _parallel(
-        self, fn: Any, q: ArrayLike, v: ArrayLike, x: ArrayLike, names: tuple[str, str, str]
-    ) -> Array:
+    def _parallel(self, fn: Any, arrays: list[Array]) -> Array:
         """Batched RNEA/ABA on ``self.threads`` threads (``pin.*InParallel``), else one call."""
-        arrays = [as_joint_array(a, n, max_ndim=2) for a, n in zip((q, v, x), names, strict=True)]
-        if len({a.shape for a in arrays}) != 1:
-            raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in arrays]}")
         if arrays[0].ndim == 1:
             single = pin.rnea if fn is pin.rneaInParallel else pin.aba
             return np.array(single(self.model, self.data, *arrays), dtype=np.float64)
@@ -140,20 +146,37 @@ class Robot:
         batch: Array = out.T
         return batch
 
-    def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> Array:
+    def _checked(self, arrays: tuple[ArrayLike, ...], names: tuple[str, ...]) -> list[Array]:
+        out = [as_joint_array(a, n, max_ndim=2) for a, n in zip(arrays, names, strict=True)]
+        if len({a.shape for a in out}) != 1:
+            raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in out]}")
+        return out
+
+    def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike, *, check: bool = True) -> Array:
         """Torque τ = RNEA(q, q̇, q̈) + f(q̇) producing acceleration ``a`` [rad/s², m/s²].
 
         Batches run on ``self.threads`` threads with ``pinocchio.rneaInParallel``.
+        ``check=False`` skips input validation (trusted float64 arrays of equal shape).
         """
-        return self._parallel(pin.rneaInParallel, q, v, a, ("q", "v", "a")) + self.friction(v)
+        if not check and np.ndim(q) == 1:  # the 1 kHz loop: no copy, the sum is a new array
+            va = cast(Array, v)
+            tau: Array = pin.rnea(self.model, self.data, q, va, a) + (
+                self._viscous * va + self._coulomb * np.sign(va)
+            )
+            return tau
+        arrays = self._checked((q, v, a), ("q", "v", "a")) if check else cast(list[Array], [q, v, a])
+        return self._parallel(pin.rneaInParallel, arrays) + self.friction(arrays[1], check=False)
 
-    def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike) -> Array:
+    def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, *, check: bool = True) -> Array:
         """Acceleration q̈ = ABA(q, q̇, τ - f(q̇)) in [rad/s², rad/s², m/s²].
 
         Batches run on ``self.threads`` threads with ``pinocchio.abaInParallel``.
+        ``check=False`` skips input validation (trusted float64 arrays of equal shape).
         """
-        tau_net = as_joint_array(tau, "tau", max_ndim=2) - self.friction(v)
-        return self._parallel(pin.abaInParallel, q, v, tau_net, ("q", "v", "tau"))
+        qa, va, ta = (
+            self._checked((q, v, tau), ("q", "v", "tau")) if check else cast(list[Array], [q, v, tau])
+        )
+        return self._parallel(pin.abaInParallel, [qa, va, ta - self.friction(va, check=False)])
 
     def end_effector_position(self, q: ArrayLike) -> Array:
         """Position of the end-effector point in the base frame in [m].

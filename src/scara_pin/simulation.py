@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from .arrays import as_joint_array
 from .control import Controller
 from .exceptions import ParameterError, SimulationDivergedError
 from .result import SimulationResult
@@ -138,46 +139,54 @@ def simulate(
     q_d, v_d, a_d = trajectory(t)
     noise = _noise(noise_std)
     rng = np.random.default_rng(seed)
-    model, data, p = robot.model, robot.data, robot.params
-    nsq = np.square(p.gear_ratio)
-    fv = nsq * np.asarray(p.viscous_friction)
-    fc = np.asarray(p.gear_ratio) * np.asarray(p.coulomb_friction)
+    model, data = robot.model, robot.data
+    fv, fc = robot._viscous, robot._coulomb
     limit = robot.effort_limit
+    neg_limit = -limit
     vmax = RUNAWAY_SPEED_FACTOR * robot.velocity_limit
+    # one cheap test per step (a dot product, NaN-safe); the per-joint test runs only when it trips
+    trip = float(np.min(vmax)) ** 2
 
     def accel(qq: Array, vv: Array, tt: Array) -> Array:
         return np.asarray(pin.aba(model, data, qq, vv, tt - fv * vv - fc * np.sign(vv)))
 
-    Q, V, TAU, U = (np.empty((n + 1, 3)) for _ in range(4))
-    q = np.array(q_d[0] if q0 is None else q0, dtype=np.float64)
-    v = np.zeros(3) if v0 is None else np.array(v0, dtype=np.float64)
+    X, TAU, U = np.empty((n + 1, 6)), np.empty((n + 1, 3)), np.empty((n + 1, 3))
+    x = np.empty(6)  # the state (q, v); q and v are views, updated in place
+    q, v = x[:3], x[3:]
+    q[:] = q_d[0] if q0 is None else as_joint_array(q0, "q0", max_ndim=1)
+    v[:] = 0.0 if v0 is None else as_joint_array(v0, "v0", max_ndim=1)
+    compute = controller.compute
     controller.reset()
     tau = u = np.zeros(3)
     for k in range(n + 1):
-        Q[k], V[k] = q, v
+        X[k] = x
         if k % hold == 0:
-            qm, vm = (
-                (q, v) if noise is None else (q + rng.normal(0.0, noise[0]), v + rng.normal(0.0, noise[1]))
-            )
-            tau_cmd, u = controller(qm, vm, q_d[k], v_d[k], a_d[k])
-            tau = np.clip(tau_cmd, -limit, limit)
+            if noise is None:
+                tau_cmd, u = compute(q, v, q_d[k], v_d[k], a_d[k])
+            else:
+                tau_cmd, u = compute(
+                    q + rng.normal(0.0, noise[0]), v + rng.normal(0.0, noise[1]), q_d[k], v_d[k], a_d[k]
+                )
+            tau = np.minimum(np.maximum(tau_cmd, neg_limit), limit)
         TAU[k], U[k] = tau, u
         if k == n:
             break
         if integrator == "euler":
-            v = v + accel(q, v, tau) * dt
-            q = q + v * dt
+            a = accel(q, v, tau)
+            a *= dt
+            v += a
+            q += v * dt
         else:
             k1v = accel(q, v, tau)
-            k2v = accel(q + 0.5 * dt * v, v + 0.5 * dt * k1v, tau)
             v2 = v + 0.5 * dt * k1v
-            k3v = accel(q + 0.5 * dt * v2, v + 0.5 * dt * k2v, tau)
+            k2v = accel(q + 0.5 * dt * v, v2, tau)
             v3 = v + 0.5 * dt * k2v
-            k4v = accel(q + dt * v3, v + dt * k3v, tau)
+            k3v = accel(q + 0.5 * dt * v2, v3, tau)
             v4 = v + dt * k3v
-            q = q + dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
-            v = v + dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
-        if not (np.all(np.abs(v) < vmax) and np.all(np.isfinite(q))):
+            k4v = accel(q + dt * v3, v4, tau)
+            q += dt / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
+            v += dt / 6.0 * (k1v + 2 * k2v + 2 * k3v + k4v)
+        if not x.dot(x) < trip and not (np.all(np.abs(v) < vmax) and np.all(np.isfinite(q))):
             raise SimulationDivergedError(
                 f"simulation diverged at t = {t[k + 1]:.4g} s: q = {q.tolist()}, q̇ = {v.tolist()} "
                 f"(speed limit × {RUNAWAY_SPEED_FACTOR:g} = {vmax.tolist()}); lower the gains, "
@@ -193,4 +202,6 @@ def simulate(
         noise_std=None if noise is None else [noise[0].tolist(), noise[1].tolist()],
         seed=seed,
     )
-    return SimulationResult(t, Q, V, q_d, v_d, TAU, U, joint_names=robot.joint_names, metadata=meta)
+    return SimulationResult(
+        t, X[:, :3], X[:, 3:], q_d, v_d, TAU, U, joint_names=robot.joint_names, metadata=meta
+    )

@@ -21,11 +21,15 @@ Two evaluation paths agree to ~1e-15. The *general* path works for any terms wit
 Ruspini partitions of triangles and shoulders with breakpoints at the term peaks (the thesis
 case): it finds each point's knot cell and evaluates only the 2 x 2 rules that can fire,
 from precomputed corner tables. Batches larger than ``_BLOCK`` points are processed block by
-block (a loop over blocks, not samples) so that the temporaries stay in cache.
+block (a loop over blocks, not samples) so that the temporaries stay in cache. Inputs of at
+most ``_POINTWISE`` points (one robot's three joints in a 1 kHz loop) take the same fast-path
+arithmetic in Python floats: numpy's per-call cost (~0.4 µs per ufunc) would otherwise
+dominate (measured: 6.7 µs instead of 11.8 µs for three points).
 """
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -67,6 +71,7 @@ AndMethod = Literal["min", "product"]
 EvalPath = Literal["auto", "fast", "general"]
 _Kernel = Callable[[FloatArray, FloatArray, tuple[int, ...]], FloatArray]
 
+_POINTWISE = 4  # up to this many points, Python floats beat numpy's per-call cost (measured)
 _BLOCK = 4096  # points per block: the measured optimum, temporaries stay in L2 (2.5x one pass)
 _EVEN_RTOL = 1e-14  # knots this close to an even grid use the affine cell lookup
 
@@ -98,6 +103,9 @@ class _FastTables:
     stride: FloatArray  # (n2, 1): flat cell index i * n2 + j
     r: FloatArray  # (4, n1 n2): r at the corners (i, j), (i, j+1), (i+1, j), (i+1, j+1)
     pq: tuple[FloatArray, FloatArray] | None  # p and q likewise; None for zero order
+    cells: tuple[tuple[float, ...], ...]  # per flat cell: the 4 r (and 4 p, 4 q) as Python floats
+    knot_lists: tuple[tuple[float, ...], tuple[float, ...]]  # knots - p0, for the point path
+    steps: tuple[float | None, float | None]  # even knot spacings for the point path, None if uneven
 
 
 def _pair(v1: float, v2: float) -> float | FloatArray:
@@ -179,6 +187,9 @@ class TSKFis:
             stride=_readonly(np.array([n2, 1.0])),
             r=r,
             pq=None if self.output.order == 0 else (p, q),
+            cells=tuple(tuple(float(x) for x in col) for col in np.concatenate((r, p, q)).T),
+            knot_lists=(tuple(map(float, k1 - k1[0])), tuple(map(float, k2 - k2[0]))),
+            steps=(float(steps[0]), float(steps[1])) if even else (None, None),
         )
 
     @property
@@ -212,7 +223,27 @@ class TSKFis:
         ParameterError
             ``path="fast"`` without a fast path, or an unknown ``path``.
         """
+        if (  # one robot in a control loop: two float64 vectors of a few points
+            path == "auto"
+            and self._fast is not None
+            and type(x1) is np.ndarray
+            and type(x2) is np.ndarray
+            and x1.ndim == 1
+            and x1.shape == x2.shape
+            and x1.shape[0] <= _POINTWISE
+            and x1.dtype == x2.dtype == np.float64
+        ):
+            vector: FloatArray = np.array(list(map(self._point, x1.tolist(), x2.tolist())))
+            return vector
         a1, a2, shape = _as_inputs(x1, x2)
+        if path == "auto" and self._fast is not None and a1.shape == a2.shape and a1.size <= _POINTWISE:
+            point = self._point
+            if not shape:
+                scalar: np.float64 = np.float64(point(float(a1), float(a2)))
+                return scalar
+            points: FloatArray = np.array(list(map(point, a1.ravel().tolist(), a2.ravel().tolist())))
+            shaped: FloatArray = points.reshape(shape)
+            return shaped
         if path == "general" or (path == "auto" and self._fast is None):
             kernel: _Kernel = self._general_kernel
         elif path in ("auto", "fast") and self._fast is not None:
@@ -229,6 +260,47 @@ class TSKFis:
                 part = slice(start, start + _BLOCK)
                 u[part] = kernel(b1[part], b2[part], b1[part].shape)
         return u[0] if not shape else u.reshape(shape)
+
+    def _point(self, x1: float, x2: float) -> float:
+        """One point of the fast path in Python floats (same arithmetic as ``_fast_kernel``)."""
+        if not (math.isfinite(x1) and math.isfinite(x2)):
+            raise StateError(
+                f"inputs must be finite, got ({x1!r}, {x2!r}); fuzzy inference needs finite inputs"
+            )
+        f = cast(_FastTables, self._fast)
+        h1, h2 = f.steps
+        k1, k2 = f.knot_lists
+        if h1 is not None and h2 is not None:  # even knots: the cell coordinate is affine
+            n1, n2 = len(k1) - 1.0, len(k2) - 1.0
+            s1, s2 = (x1 - f.p1) / h1, (x2 - f.p2) / h2
+            s1 = 0.0 if s1 < 0.0 else (n1 if s1 > n1 else s1)
+            s2 = 0.0 if s2 < 0.0 else (n2 if s2 > n2 else s2)
+            i, j = int(s1), int(s2)  # floor, as s >= 0
+            t1, t2 = s1 - i, s2 - j
+        else:
+            t1, i = _cell(x1 - f.p1, k1)
+            t2, j = _cell(x2 - f.p2, k2)
+        u1, u2 = 1.0 - t1, 1.0 - t2
+        if self.and_method == "min":
+            w0 = u1 if u1 < u2 else u2
+            w1 = u1 if u1 < t2 else t2
+            w2 = t1 if t1 < u2 else u2
+            w3 = t1 if t1 < t2 else t2
+        else:
+            w0, w1, w2, w3 = u1 * u2, u1 * t2, t1 * u2, t1 * t2
+        z = f.cells[i * len(k2) + j]
+        if f.pq is None:
+            num = z[0] * w0 + z[1] * w1 + z[2] * w2 + z[3] * w3
+        else:
+            (l1, hi1), (l2, hi2) = self.inputs[0].universe, self.inputs[1].universe
+            y1, y2 = min(max(x1, l1), hi1), min(max(x2, l2), hi2)
+            num = (
+                (z[0] + z[4] * y1 + z[8] * y2) * w0
+                + (z[1] + z[5] * y1 + z[9] * y2) * w1
+                + (z[2] + z[6] * y1 + z[10] * y2) * w2
+                + (z[3] + z[7] * y1 + z[11] * y2) * w3
+            )
+        return num / (w0 + w1 + w2 + w3)
 
     def _locked(self, a1: FloatArray, a2: FloatArray, shape: tuple[int, ...]) -> FloatArray:
         """Broadcast the inputs to ``(2, n)`` and clip them to the universes (lock-range)."""
@@ -325,6 +397,20 @@ class TSKFis:
         from .tsk_export import to_fis
 
         return to_fis(self)
+
+
+def _cell(s: float, knots: tuple[float, ...]) -> tuple[float, int]:
+    """Fraction and index of the cell of ``s`` among uneven knots (relative to the first)."""
+    n = len(knots) - 1
+    if s <= 0.0:
+        s = 0.0
+    elif s >= knots[-1]:
+        s = float(n)
+    else:  # the rank of s among the knots, as np.interp computes it
+        j = bisect.bisect_right(knots, s) - 1
+        s = (s - knots[j]) / (knots[j + 1] - knots[j]) + j
+    cell = math.floor(s)
+    return s - cell, cell
 
 
 def _as_inputs(x1: ArrayLike, x2: ArrayLike) -> tuple[FloatArray, FloatArray, tuple[int, ...]]:

@@ -1,0 +1,413 @@
+"""scara_pin benchmarks: one command, one table, the acceptance ratios measured in the same run.
+
+    python benchmarks/run.py [--quick | --smoke] [--json] [--update-readme]
+
+Sections: TSK throughput (this package vs pyfuzzylite, simpful and a plain numpy (B, 5, 5)
+baseline), one closed-loop thesis run (vs a naive fuzzylite + ``pin.aba`` loop),
+``simulate_batch`` (vs sequential ``simulate`` and bare ``abaInParallel``, with the peak memory
+of a metrics-only batch), and Pinocchio dynamics per call and batched vs the numpy closed form.
+Every time is the median of repeats. Install the peers with ``pip install -e '.[bench]'``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import os
+import platform
+import re
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import baselines
+
+from scara_pin import closed_form, load_robot
+from scara_pin.batch import simulate_batch
+from scara_pin.control import FuzzyComputedTorque
+from scara_pin.simulation import simulate
+from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.tsk import thesis_fis
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@dataclass
+class Row:
+    """One line of the table: what was timed, its rate, and the ratio to a reference."""
+
+    section: str
+    case: str
+    value: float
+    unit: str
+    ratio: float | None = None
+    note: str = ""
+
+
+@dataclass
+class Report:
+    """All rows, the acceptance checks and the machine they were measured on."""
+
+    rows: list[Row] = field(default_factory=list)
+    checks: list[tuple[str, bool, str]] = field(default_factory=list)
+    machine: dict[str, str] = field(default_factory=dict)
+
+    def add(self, *args: Any, **kwargs: Any) -> Row:
+        row = Row(*args, **kwargs)
+        self.rows.append(row)
+        return row
+
+    def check(self, name: str, ok: bool, detail: str) -> None:
+        self.checks.append((name, ok, detail))
+
+
+def median_time(fn: Callable[[], object], *, repeat: int, number: int = 1) -> float:
+    """Median over ``repeat`` runs of the time of ``number`` calls, per call, in seconds."""
+    fn()  # warm-up
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t0) / number)
+    return statistics.median(times)
+
+
+def _version(pkg: str) -> str:
+    try:
+        return version(pkg)
+    except PackageNotFoundError:
+        return "not installed"
+
+
+def machine() -> dict[str, str]:
+    """What the numbers were measured on."""
+    cpu = platform.processor() or platform.machine()
+    with contextlib.suppress(OSError):
+        text = Path("/proc/cpuinfo").read_text()
+        found = re.search(r"model name\s*:\s*(.+)", text)
+        cpu = found.group(1).strip() if found else cpu
+    return {
+        "cpu": cpu,
+        "cores": str(os.cpu_count()),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "pin": _version("pin"),
+        "pyfuzzylite": _version("pyfuzzylite"),
+        "simpful": _version("simpful"),
+        "scara-pin": _version("scara-pin"),
+    }
+
+
+def simpful_system() -> Any:
+    """The thesis FIS in simpful (trapezoid shoulders, 25 rules, Sugeno), or None."""
+    try:
+        from simpful import FuzzySet, FuzzySystem, LinguisticVariable, Trapezoidal_MF, Triangular_MF
+    except ImportError:
+        return None
+    fis = thesis_fis()
+    names = fis.inputs[0].term_names
+    fs = FuzzySystem(show_banner=False, verbose=False)
+    for var in ("error", "derror"):
+        sets = [
+            FuzzySet(function=Trapezoidal_MF(-90, -90, -90, -45), term="NL"),
+            *(
+                FuzzySet(function=Triangular_MF(c - 45, c, c + 45), term=t)
+                for c, t in zip((-45, 0, 45), names[1:4], strict=True)
+            ),
+            FuzzySet(function=Trapezoidal_MF(45, 90, 90, 90), term="PL"),
+        ]
+        fs.add_linguistic_variable(var, LinguisticVariable(sets, universe_of_discourse=[-90, 90]))
+    for name, c in zip(names, fis.output.constants, strict=True):
+        fs.set_crisp_output_value(name, float(c))
+    fs.add_rules(
+        [
+            f"IF (error IS {names[i]}) AND (derror IS {names[j]}) THEN (position IS {names[fis.rules[i, j]]})"
+            for i in range(5)
+            for j in range(5)
+        ]
+    )
+    return fs
+
+
+def bench_tsk(rep: Report, sizes: list[int], repeat: int) -> None:
+    """TSK evaluations per second at each batch size, for every engine available."""
+    fis = thesis_fis()
+    rng = np.random.default_rng(0)
+    try:
+        engine = baselines.fuzzylite_engines(1)[0]
+    except ImportError:
+        engine = None
+    with contextlib.redirect_stdout(io.StringIO()):  # simpful announces itself on stdout
+        sf = simpful_system()
+    for n in sizes:
+        x1, x2 = rng.uniform(-100, 100, n), rng.uniform(-100, 100, n)
+        number = max(1, 20_000 // n)
+        ours = median_time(lambda x1=x1, x2=x2: fis.evaluate(x1, x2), repeat=repeat, number=number)
+        rate = n / ours
+        base = median_time(lambda x1=x1, x2=x2: baselines.numpy_tsk(x1, x2), repeat=repeat, number=number)
+        np.testing.assert_allclose(fis.evaluate(x1, x2), baselines.numpy_tsk(x1, x2), rtol=0, atol=1e-15)
+        rep.add(
+            "TSK", f"scara_pin, batch {n:g}", rate, "evals/s", rate * base / n, f"{ours * 1e6:.2f} µs/call"
+        )
+        rep.add(
+            "TSK",
+            f"numpy (B,5,5) baseline, batch {n:g}",
+            n / base,
+            "evals/s",
+            1.0,
+            f"{base * 1e6:.2f} µs/call",
+        )
+        if n == 3:
+            rep.check("TSK one robot (3 joints) per call <= 10 µs", ours <= 10e-6, f"{ours * 1e6:.2f} µs")
+        if n >= 1_000_000:
+            rep.check("TSK batch 1e6 >= 2e7 evals/s", rate >= 2e7, f"{rate:.3g} evals/s")
+            rep.check("TSK batch 1e6 >= 5x numpy baseline", rate * base / n >= 5, f"{rate * base / n:.1f}x")
+    k = 300  # the peers evaluate one point per call: time k points, report per evaluation
+    pts = rng.uniform(-89, 89, (k, 2))
+    if engine is not None:
+        t = median_time(lambda: [baselines.fuzzylite_eval(engine, a, b) for a, b in pts], repeat=3) / k
+        ours1 = median_time(lambda: fis.evaluate(1.0, 2.0), repeat=repeat, number=2000)
+        rep.add(
+            "TSK",
+            f"pyfuzzylite {_version('pyfuzzylite')}, per point",
+            1 / t,
+            "evals/s",
+            t / ours1,
+            f"{t * 1e6:.0f} µs/call (ratio: vs ours per point)",
+        )
+    if sf is not None:
+
+        def simpful_points() -> None:  # simpful prints its model type on stdout
+            for a, b in pts[:100]:
+                sf.set_variable("error", a)
+                sf.set_variable("derror", b)
+                sf.Sugeno_inference(["position"])
+
+        with contextlib.redirect_stdout(io.StringIO()):
+            t = median_time(simpful_points, repeat=3) / 100
+        ours1 = median_time(lambda: fis.evaluate(1.0, 2.0), repeat=repeat, number=2000)
+        rep.add(
+            "TSK",
+            f"simpful {_version('simpful')}, per point",
+            1 / t,
+            "evals/s",
+            t / ours1,
+            f"{t * 1e6:.0f} µs/call (ratio: vs ours per point)",
+        )
+
+
+def bench_rollout(rep: Report, duration: float, repeat: int) -> None:
+    """One closed-loop thesis run (fuzzy-ct) vs the naive fuzzylite + pin.aba loop."""
+    robot = load_robot()
+    ctrl = FuzzyComputedTorque(robot)
+    t_ours = median_time(lambda: simulate(robot, ctrl, ThesisTrajectory(), duration), repeat=repeat)
+    rt = duration / t_ours
+    rep.add(
+        "rollout",
+        f"simulate fuzzy-ct, {duration:g} s at 1 kHz",
+        rt,
+        "x real time",
+        None,
+        f"{t_ours * 1e3:.0f} ms, {t_ours / (duration * 1e3) * 1e6:.1f} µs/step",
+    )
+    try:
+        t_naive = median_time(lambda: baselines.naive_thesis_run(robot, duration), repeat=1)
+    except ImportError:
+        rep.check("thesis run >= 10x the naive loop", False, "pyfuzzylite missing: pip install -e '.[bench]'")
+    else:
+        rep.add(
+            "rollout",
+            "naive loop (fuzzylite per joint + pin.rnea + pin.aba)",
+            duration / t_naive,
+            "x real time",
+            t_naive / t_ours,
+            f"{t_naive * 1e3:.0f} ms",
+        )
+        rep.check("thesis run >= 10x the naive loop", t_naive / t_ours >= 10, f"{t_naive / t_ours:.1f}x")
+    rep.check("thesis run >= 50x real time", rt >= 50, f"{rt:.1f}x")
+
+
+def _peak_rss_mb(code: str) -> float:
+    """Peak resident memory [MB] of a fresh Python process running ``code``."""
+    script = f"{code}\nimport resource; print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    return int(out.stdout.split()[-1]) / 1024.0
+
+
+def bench_batch(rep: Report, sizes: list[int], duration: float) -> None:
+    """simulate_batch throughput vs sequential simulate and bare abaInParallel, and memory."""
+    robot = load_robot()
+    ctrl = FuzzyComputedTorque(robot)
+    steps = round(duration / 1e-3)
+    single = median_time(lambda: simulate(robot, ctrl, ThesisTrajectory(), duration), repeat=3)
+    seq_rate = (steps + 1) / single
+    pool = pin.ModelPool(robot.model, robot.threads)
+    for B in sizes:
+        t = median_time(
+            lambda B=B: simulate_batch(robot, ctrl, ThesisTrajectory(), duration, batch=B, record="metrics"),
+            repeat=3 if B < 1000 else 1,
+        )
+        rate = B * (steps + 1) / t
+        q = np.zeros((3, B))
+        out = np.empty((3, B))
+        bare = median_time(
+            lambda q=q, out=out: pin.abaInParallel(robot.threads, pool, q, q, q, out), repeat=5, number=200
+        )
+        bare_rate = B / bare
+        rep.add(
+            "batch",
+            f"simulate_batch B={B}, metrics only",
+            rate,
+            "robot-steps/s",
+            rate / bare_rate,
+            f"{t:.2f} s; ratio vs bare abaInParallel",
+        )
+        rep.add("batch", f"bare abaInParallel B={B}, {robot.threads} threads", bare_rate, "samples/s", 1.0)
+        rep.add(
+            "batch",
+            f"B={B} sequential simulate calls",
+            seq_rate,
+            "robot-steps/s",
+            seq_rate / rate,
+            "ratio: sequential / batched",
+        )
+        if B >= 1000:
+            rep.check(
+                "simulate_batch B=1000 >= 60% of bare abaInParallel",
+                rate >= 0.6 * bare_rate,
+                f"{rate / bare_rate:.0%} ({rate:.3g} vs {bare_rate:.3g}/s)",
+            )
+    B = max(sizes)
+    code = (
+        "from scara_pin import load_robot\nfrom scara_pin.batch import simulate_batch\n"
+        "from scara_pin.control import FuzzyComputedTorque\n"
+        "from scara_pin.trajectory import ThesisTrajectory\n"
+        "r = load_robot()\n"
+        f"simulate_batch(r, FuzzyComputedTorque(r), ThesisTrajectory(), {{d}}, batch={B}, record='metrics')"
+    )
+    base = _peak_rss_mb(code.split("simulate_batch(r")[0])
+    short, full = (_peak_rss_mb(code.replace("{d}", str(d))) for d in (duration / 4, duration))
+    rep.add(
+        "batch",
+        f"peak memory, B={B} metrics only, {duration:g} s",
+        full,
+        "MB",
+        None,
+        f"{duration / 4:g} s: {short:.0f} MB; imports alone {base:.0f} MB",
+    )
+    rep.check(
+        "metrics-only peak memory <= 500 MB and flat in steps",
+        full <= 500 and full - short < 20,
+        f"{full:.0f} MB ({duration:g} s) vs {short:.0f} MB ({duration / 4:g} s)",
+    )
+
+
+def bench_dynamics(rep: Report, B: int) -> None:
+    """Pinocchio per call and batched, vs the numpy closed form (reference numbers)."""
+    robot = load_robot()
+    m, d, p = robot.model, robot.data, robot.params
+    q1 = np.array([0.3, 0.5, 0.05])
+    for name, fn in (
+        ("pin.aba", lambda: pin.aba(m, d, q1, q1, q1)),
+        ("pin.rnea", lambda: pin.rnea(m, d, q1, q1, q1)),
+        ("pin.crba", lambda: pin.crba(m, d, q1)),
+    ):
+        t = median_time(fn, repeat=5, number=20_000)
+        rep.add("dynamics", f"{name}, one call", t * 1e6, "µs/call")
+    rng = np.random.default_rng(1)
+    q, v, a = (rng.normal(size=(B, 3)) for _ in range(3))
+    pool = pin.ModelPool(m, robot.threads)
+    qT, vT, aT = (np.ascontiguousarray(x.T) for x in (q, v, a))
+    out = np.empty((3, B))
+    t_pin = median_time(lambda: pin.rneaInParallel(robot.threads, pool, qT, vT, aT, out), repeat=5, number=50)
+    t_cf = median_time(lambda: closed_form.inverse_dynamics(q, v, a, p), repeat=5, number=50)
+    t_aba = median_time(lambda: pin.abaInParallel(robot.threads, pool, qT, vT, aT, out), repeat=5, number=50)
+    t_m = median_time(lambda: closed_form.mass_matrix(q, p), repeat=5, number=50)
+    rep.add("dynamics", f"rneaInParallel B={B}", B / t_pin, "samples/s", 1.0)
+    rep.add(
+        "dynamics",
+        f"closed-form inverse dynamics B={B}",
+        B / t_cf,
+        "samples/s",
+        t_pin / t_cf,
+        "vs rneaInParallel",
+    )
+    rep.add("dynamics", f"abaInParallel B={B}", B / t_aba, "samples/s", None)
+    rep.add("dynamics", f"closed-form D(q) B={B}", B / t_m, "samples/s", None)
+
+
+def table(rep: Report) -> str:
+    """The report as a Markdown table, with the machine and the acceptance checks."""
+    lines = ["| section | case | value | unit | ratio | note |", "|---|---|---:|---|---:|---|"]
+    for r in rep.rows:
+        ratio = f"{r.ratio:.2f}" if r.ratio is not None else ""
+        lines.append(f"| {r.section} | {r.case} | {r.value:.4g} | {r.unit} | {ratio} | {r.note} |")
+    lines.append("")
+    lines.append("Machine: " + ", ".join(f"{k} {v}" for k, v in rep.machine.items()))
+    lines.append("")
+    lines += [f"- {'PASS' if ok else 'FAIL'}: {name} — {detail}" for name, ok, detail in rep.checks]
+    return "\n".join(lines) + "\n"
+
+
+def update_readme(text: str) -> None:
+    """Replace README's ``benchmarks`` block with ``text``."""
+    readme = REPO / "README.md"
+    body = readme.read_text(encoding="utf-8")
+    pattern = re.compile(r"(<!-- BEGIN benchmarks -->\n).*?(<!-- END benchmarks -->)", re.DOTALL)
+    readme.write_text(pattern.sub(lambda m: m.group(1) + text + m.group(2), body), encoding="utf-8")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmarks and print the table (or JSON); exit 1 if an acceptance check fails."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    size = parser.add_mutually_exclusive_group()
+    size.add_argument("--quick", action="store_true", help="smaller sizes (about a minute)")
+    size.add_argument("--smoke", action="store_true", help="tiny sizes: checks the harness, not the speed")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
+    parser.add_argument("--update-readme", action="store_true", help="write the table into README.md")
+    args = parser.parse_args(argv)
+    rep = Report(machine=machine())
+    if args.smoke:
+        bench_tsk(rep, [1, 3, 1000], repeat=3)
+        bench_rollout(rep, 0.2, repeat=1)
+        bench_batch(rep, [10], 0.2)
+        bench_dynamics(rep, 100)
+    else:
+        quick = args.quick
+        bench_tsk(rep, [1, 3, 1_000, 10_000] + ([] if quick else [1_000_000]), repeat=5 if quick else 9)
+        bench_rollout(rep, 2.0 if quick else 10.0, repeat=3 if quick else 5)
+        bench_batch(rep, [10, 100] if quick else [10, 100, 1000], 2.0 if quick else 10.0)
+        bench_dynamics(rep, 1000)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "machine": rep.machine,
+                    "rows": [r.__dict__ for r in rep.rows],
+                    "checks": [{"name": n, "passed": ok, "detail": d} for n, ok, d in rep.checks],
+                },
+                indent=2,
+            )
+        )
+    else:
+        print(table(rep), end="")
+    if args.update_readme:
+        update_readme(table(rep))
+    return 0 if args.smoke or all(ok for _, ok, _ in rep.checks) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
