@@ -14,7 +14,9 @@ RUN = Path(__file__).resolve().parents[1] / "benchmarks" / "run.py"
 
 @pytest.mark.skipif(not RUN.exists(), reason="source tree not present")
 def test_benchmark_smoke_run_reports_every_section() -> None:
-    out = subprocess.run([sys.executable, str(RUN), "--smoke", "--json"], capture_output=True, text=True, timeout=600)
+    out = subprocess.run(
+        [sys.executable, str(RUN), "--smoke", "--json"], capture_output=True, text=True, timeout=600
+    )
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
     sections = {row["section"] for row in report["rows"]}
