@@ -1,0 +1,181 @@
+"""The notebooks in ``notebooks/`` run top to bottom, headless, and are stored clean.
+
+Each notebook is executed with nbclient in a fresh ``python3`` kernel (ipykernel, this
+interpreter), in an empty temporary working directory; any cell that raises fails the test.
+The notebooks assert their own results (thesis reproduction, errata sizes, FLL agreement, the
+meshcat server being gone after ``close()``), so this is also an integration test.
+
+Time budget: all five together ≤ 60 s on the 2-core reference machine, measured ≈ 35 s
+(01 ≈ 5 s, 02 ≈ 4 s, 03 ≈ 7 s, 04 ≈ 15 s with its 48-plant Monte-Carlo, 05 ≈ 3 s, kernel
+start-up included). The limits enforced here leave room for a slow CI runner: CELL_TIMEOUT per
+cell and NOTEBOOK_BUDGET per notebook. The executions are marked ``slow``
+(``pytest -m "not slow"`` skips them; the checks of the stored notebooks still run).
+
+Needs the test extra: nbclient, nbformat, ipykernel, and pyfuzzylite for notebook 02.
+"""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import importlib.util
+import os
+import re
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+
+def _require(name: str) -> Any:
+    """Import ``name``; in CI, which installs the test extra, a missing module fails instead of skipping."""
+    return importlib.import_module(name) if os.environ.get("CI") == "true" else pytest.importorskip(name)
+
+
+nbformat = _require("nbformat")
+nbclient = _require("nbclient")
+
+REPO = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((REPO / "notebooks").glob("*.ipynb"))
+EXPECTED = [
+    "01_model_and_errata",
+    "02_tsk_controller",
+    "03_thesis_reproduction",
+    "04_robustness",
+    "05_playback",
+]
+FIGURES = {"01_model_and_errata": 2, "02_tsk_controller": 4, "03_thesis_reproduction": 3, "04_robustness": 5}
+"""Figures (``image/png`` outputs) each notebook must display."""
+
+CELL_TIMEOUT = 180
+"""Seconds one cell may run before the test fails."""
+NOTEBOOK_BUDGET = 120.0
+"""Seconds one notebook may take, kernel start included (about 4x the slowest measured)."""
+
+IDS = [p.stem for p in NOTEBOOKS]
+
+
+def read(path: Path) -> Any:
+    return nbformat.read(path, as_version=4)
+
+
+def code_of(cell: Any) -> str:
+    """Source of a code cell with IPython magics (``%...``, ``!...``) commented out."""
+    return "\n".join(
+        "# " + line if line.lstrip().startswith(("%", "!")) else line for line in cell.source.splitlines()
+    )
+
+
+def test_the_kernel_runs_this_interpreter() -> None:
+    """jupyter_client replaces a bare ``python`` / ``python3`` in the kernel spec by sys.executable."""
+    spec = _require("jupyter_client.kernelspec").KernelSpecManager().get_kernel_spec("python3")
+    assert spec.argv[0] in {"python", "python3", f"python{sys.version_info[0]}", sys.executable}, spec.argv
+
+
+def test_the_five_notebooks_are_there() -> None:
+    assert [p.stem for p in NOTEBOOKS] == EXPECTED
+    assert not (REPO / "notebooks" / ".gitkeep").exists()
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_stored_without_outputs(path: Path) -> None:
+    nb = read(path)
+    nbformat.validate(nb)
+    for i, cell in enumerate(nb.cells):
+        assert "execution" not in cell.metadata, f"cell {i} keeps execution timings"
+        if cell.cell_type == "code":
+            assert cell.outputs == [], f"cell {i} has stored outputs"
+            assert cell.execution_count is None, f"cell {i} has an execution count"
+    assert set(nb.metadata) <= {"kernelspec", "language_info"}
+    assert nb.metadata["kernelspec"]["name"] == "python3"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_first_cell_states_what_it_shows(path: Path) -> None:
+    first = read(path).cells[0]
+    assert first.cell_type == "markdown"
+    assert re.match(rf"# {path.stem[:2]} — \S", first.source), first.source[:80]
+    assert "**What this notebook shows.**" in first.source
+
+
+def _is_submodule(module: str, name: str) -> bool:
+    return module == "scara_pin" and importlib.util.find_spec(f"scara_pin.{name}") is not None
+
+
+def _check_public(module: str, name: str) -> None:
+    """Fail unless ``module.name`` is public: no ``_`` parts, listed in ``__all__`` or a submodule."""
+    assert not any(part.startswith("_") for part in (*module.split("."), name)), f"{module}.{name}"
+    public = set(getattr(importlib.import_module(module), "__all__", ()))
+    assert name in public or _is_submodule(module, name), f"{module}.{name} is not in {module}.__all__"
+
+
+def _module_bindings(tree: ast.AST) -> dict[str, str]:
+    """Names bound to scara_pin modules by the imports in ``tree``; every import is checked public."""
+    bound: dict[str, str] = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                if alias.name.split(".")[0] == "scara_pin":
+                    if "." in alias.name:
+                        _check_public(*alias.name.rsplit(".", 1))
+                    bound[alias.asname or "scara_pin"] = alias.name if alias.asname else "scara_pin"
+        elif isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "scara_pin":
+            for alias in node.names:
+                _check_public(node.module or "", alias.name)
+                if _is_submodule(node.module or "", alias.name):
+                    bound[alias.asname or alias.name] = f"scara_pin.{alias.name}"
+    return bound
+
+
+def check_public_api(tree: ast.AST) -> None:
+    """Fail on a use of scara_pin beyond its public API (``__all__``), or of any ``._private`` name."""
+    modules = _module_bindings(tree)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute):
+            assert not (node.attr.startswith("_") and not node.attr.endswith("__")), f"private .{node.attr}"
+            if isinstance(node.value, ast.Name) and node.value.id in modules:
+                _check_public(modules[node.value.id], node.attr)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_only_the_public_api_is_used(path: Path) -> None:
+    cells = [c for c in read(path).cells if c.cell_type == "code"]
+    tree = ast.parse("\n\n".join(code_of(c) for c in cells))
+    imports = [n for n in ast.walk(tree) if isinstance(n, ast.Import | ast.ImportFrom)]
+    assert any("scara_pin" in ast.unparse(n) for n in imports), "the notebook does not use scara_pin"
+    check_public_api(tree)
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "from scara_pin.tsk import _FastTables",
+        "from scara_pin.validation import DIFFER_ATOL",  # public-looking, but not in __all__
+        "import scara_pin.simulation as sim\nsim.metadata",
+        "from scara_pin import closed_form as cf\ncf._trig",
+        "import scara_pin\nscara_pin.load_robot()._pool",
+    ],
+)
+def test_the_public_api_check_catches_private_use(code: str) -> None:
+    with pytest.raises(AssertionError):
+        check_public_api(ast.parse(code))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_notebook_executes(path: Path, tmp_path: Path) -> None:
+    nb = read(path)
+    client = nbclient.NotebookClient(
+        nb, timeout=CELL_TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+    )
+    start = time.perf_counter()
+    client.execute()  # raises CellExecutionError on the first failing cell
+    elapsed = time.perf_counter() - start
+    outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs]
+    assert not [o for o in outputs if o.output_type == "error"]
+    figures = sum("image/png" in o.get("data", {}) for o in outputs)
+    assert figures == FIGURES.get(path.stem, 0), f"{figures} figures displayed"
+    assert list(tmp_path.iterdir()) == [], "a notebook left files in its working directory"
+    assert elapsed < NOTEBOOK_BUDGET, f"{path.name} took {elapsed:.0f} s"

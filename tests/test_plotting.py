@@ -1,0 +1,347 @@
+"""Every figure of scara_pin.plotting rendered with Agg and checked for content.
+
+Each test draws the figure (``savefig`` to memory), then checks the axes count, that every
+axis label carries a unit in brackets, that the title cites the thesis figure or equations
+it reproduces, and the data: curves equal the inputs over the right extents.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from io import BytesIO
+from pathlib import Path
+from typing import Any, cast
+
+import numpy as np
+import pytest
+from matplotlib.axes import Axes
+from matplotlib.collections import QuadMesh
+from matplotlib.container import StemContainer
+from matplotlib.figure import Figure
+from matplotlib.image import AxesImage
+from matplotlib.lines import Line2D
+from matplotlib.patches import Rectangle
+from numpy.typing import NDArray
+
+from scara_pin import MissingDependencyError, ParameterError, Robot, StateError
+from scara_pin import closed_form as cf
+from scara_pin.batch import BatchMetrics, BatchResult
+from scara_pin.control import PID, FuzzyGains
+from scara_pin.metrics import REFERENCE_ERRORS, tracking_metrics
+from scara_pin.plotting import (
+    plot_comparison,
+    plot_control_surface,
+    plot_errata,
+    plot_error_distribution,
+    plot_memberships,
+    plot_rule_firing,
+    plot_tracking,
+    save_figure,
+)
+from scara_pin.result import SimulationResult
+from scara_pin.simulation import simulate
+from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.tsk import TSKFis, thesis_fis
+
+Array = NDArray[np.float64]
+UNIT = re.compile(r"\[[^\]]+\]")
+CITES = re.compile(r"[Tt]hesis (Fig\.|Table|eqs?\.|ch\. 4)")
+
+
+@pytest.fixture(scope="module")
+def fis() -> TSKFis:
+    return thesis_fis()
+
+
+def render(fig: Figure) -> Figure:
+    """Draw ``fig`` with Agg (what a notebook or savefig does) and return it."""
+    buf = BytesIO()
+    fig.savefig(buf, format="png", dpi=40)
+    assert buf.getvalue().startswith(b"\x89PNG")
+    return fig
+
+
+def all_axes(fig: Figure) -> list[Any]:
+    """The figure's axes and their secondary (child) axes."""
+    return [a for ax in fig.axes for a in (ax, *ax.child_axes)]
+
+
+def labels(ax: Any) -> list[str]:
+    out = [ax.get_xlabel(), ax.get_ylabel()]
+    if hasattr(ax, "get_zlabel"):
+        out.append(ax.get_zlabel())
+    return [s for s in out if s]
+
+
+def assert_si_and_cited(fig: Figure, n_axes: int) -> None:
+    render(fig)
+    assert len(fig.axes) == n_axes
+    for ax in all_axes(fig):
+        for text in labels(ax):
+            assert UNIT.search(text), f"axis label without a unit: {text!r}"
+    suptitle = fig.get_suptitle()
+    assert CITES.search(suptitle), suptitle
+
+
+def line_data(ax: Axes) -> list[tuple[Array, Array]]:
+    return [(np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float)) for ln in ax.get_lines()]
+
+
+# --- tracking (Fig. 4.4-4.15) -----------------------------------------------------------------
+
+
+def test_tracking_grid_is_the_thesis_figures(short_result: SimulationResult) -> None:
+    fig = plot_tracking(short_result)
+    assert_si_and_cited(fig, 12)
+    assert "Fig. 4.4-4.15" in fig.get_suptitle()
+    axes = np.array(fig.axes).reshape(4, 3)
+    r = short_result
+    expected = [
+        [r.q_d, r.q],
+        [r.q_d - r.q],
+        [r.v_d, r.v],
+        [r.v_d - r.v],
+    ]
+    figs = set()
+    for row in range(4):
+        for j in range(3):
+            ax = axes[row, j]
+            data = [(x, y) for x, y in line_data(ax) if x.size == r.t.size]
+            assert len(data) == len(expected[row])
+            for (x, y), want in zip(data, expected[row], strict=True):
+                assert (x[0], x[-1]) == (r.t[0], r.t[-1])
+                np.testing.assert_array_equal(y, want[:, j])
+            unit = ("rad", "rad", "m")[j] + ("" if row < 2 else "/s")
+            assert ax.get_ylabel().endswith(f"[{unit}]")
+            figs.add(int(re.search(r"Fig\. 4\.(\d+)", ax.get_title()).group(1)))  # type: ignore[union-attr]
+    assert figs == set(range(4, 16))
+    assert [ax.get_xlabel() for ax in axes[3]] == ["time [s]"] * 3
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["desired", "actual"]
+
+
+# --- memberships (Fig. 3.13-3.15) -------------------------------------------------------------
+
+
+def test_memberships_show_the_five_terms(fis: TSKFis) -> None:
+    gains = FuzzyGains.from_bandwidth()
+    fig = plot_memberships(fis, gains=gains, joint=2)
+    assert_si_and_cited(fig, 3)
+    assert [f"Fig. 3.{k}" in ax.get_title() for k, ax in zip((13, 14, 15), fig.axes, strict=True)] == [
+        True
+    ] * 3
+    for k, ax in enumerate(fig.axes[:2]):
+        var = fis.inputs[k]
+        data = line_data(ax)
+        assert [ln.get_label() for ln in ax.get_lines()] == list(var.term_names)
+        for x, _ in data:
+            assert (x[0], x[-1]) == var.universe
+        np.testing.assert_allclose(sum(y for _, y in data), 1.0, atol=1e-12)  # a Ruspini partition
+        (sec,) = ax.child_axes
+        lo, hi = sec.get_xlim()
+        g = (gains.error, gains.rate)[k][2]
+        np.testing.assert_allclose((lo, hi), np.array(var.universe) / g, rtol=1e-12)
+        assert sec.get_xlabel().endswith("[m]" if k == 0 else "[m/s]")  # joint 3 is prismatic
+    stems = fig.axes[2].containers[0]
+    assert isinstance(stems, StemContainer)
+    np.testing.assert_array_equal(stems.markerline.get_xdata(), fis.output.constants)
+    assert [t.get_text() for t in fig.axes[2].texts] == list(fis.output.term_names)
+
+
+def test_memberships_reject_batched_gains(fis: TSKFis) -> None:
+    batched = FuzzyGains(np.ones((2, 3)), np.ones((2, 3)), np.ones((2, 3)))
+    with pytest.raises(ParameterError, match="one robot's gains"):
+        plot_memberships(fis, gains=batched)
+
+
+# --- control surface (gensurf) ----------------------------------------------------------------
+
+
+def test_control_surface_spans_the_output_range(fis: TSKFis) -> None:
+    fig = plot_control_surface(fis, 41, gains=FuzzyGains.from_bandwidth())
+    assert_si_and_cited(fig, 3)  # 3-D surface, map, colour bar
+    assert "Table 3.1" in fig.get_suptitle()
+    ax3, ax, _ = fig.axes
+    assert ax3.name == "3d"
+    (mesh,) = [c for c in ax.collections if isinstance(c, QuadMesh)]
+    U = np.asarray(mesh.get_array()).reshape(41, 41)
+    np.testing.assert_array_equal(U, fis.control_surface(41)[2])
+    constants = np.asarray(fis.output.constants)
+    assert (U.min(), U.max()) == pytest.approx((constants.min(), constants.max()), abs=1e-15)
+    assert ax3.get_xlim() == fis.inputs[0].universe and ax3.get_ylim() == fis.inputs[1].universe
+    z_lo, z_hi = cast(Any, ax3).get_zlim()  # an mplot3d Axes3D (untyped)
+    assert z_lo <= U.min() and z_hi >= U.max() and z_hi - z_lo < 1.2 * (U.max() - U.min())
+    assert {c.get_xlabel() or c.get_ylabel() for c in ax.child_axes} == {
+        "e of joint 1 [rad]",
+        "ė of joint 1 [rad/s]",
+    }
+
+
+# --- rule viewer (Fig. 3.16, 4.3) -------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("e", "de", "clipped"), [(30.0, -10.0, (30.0, -10.0)), (200.0, -300.0, (90.0, -90.0))]
+)
+def test_rule_firing_image_is_the_normalised_firing(
+    fis: TSKFis, e: float, de: float, clipped: tuple[float, float]
+) -> None:
+    fig = plot_rule_firing(fis, e, de)
+    assert_si_and_cited(fig, 5)  # two inputs, rule table, output, colour bar
+    assert "Fig. 3.16" in fig.get_suptitle() and "Fig. 4.3" in fig.get_suptitle()
+    a1, a2, ar, ao, _ = fig.axes
+    (image,) = [im for im in ar.get_images() if isinstance(im, AxesImage)]
+    w = np.asarray(image.get_array())
+    np.testing.assert_array_equal(w, fis.rule_firing(*clipped))
+    assert w.sum() == pytest.approx(1.0, abs=1e-15)
+    assert len(ar.texts) == 25
+    for ax, x in ((a1, clipped[0]), (a2, clipped[1])):
+        marker = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+        assert np.asarray(marker[0].get_xdata(), float)[0] == x
+    bars = [p.get_height() for p in ao.patches if isinstance(p, Rectangle)]
+    assert sum(bars) == pytest.approx(1.0, abs=1e-15)
+    (u_line,) = [ln for ln in ao.get_lines() if isinstance(ln, Line2D)]
+    assert np.asarray(u_line.get_xdata(), float)[0] == pytest.approx(float(fis.evaluate(*clipped)), abs=1e-16)
+
+
+# --- errata (A.42, A.44, A.38) ----------------------------------------------------------------
+
+# Panels (row, column) of plot_errata: rows D (A.42), D + J (A.44), h (A.38); columns 11, 12, 21
+# for D and 1, 2, 3 for h. Where the printed form is wrong (ERRATA, checked by cross_check):
+WRONG_GENERIC = {(0, 0), (0, 1), (1, 0), (1, 2), (2, 0), (2, 1)}
+WRONG_THESIS = WRONG_GENERIC - {(1, 2)}  # A.44-D21 vanishes with l1 = l2
+
+
+@pytest.mark.parametrize("which", ["generic", "thesis"])
+def test_errata_curves_differ_exactly_where_an_erratum_says(
+    which: str, robot: Robot, generic_robot: Robot
+) -> None:
+    arm, wrong = (generic_robot, WRONG_GENERIC) if which == "generic" else (robot, WRONG_THESIS)
+    fig = plot_errata(arm, n=91)
+    assert_si_and_cited(fig, 9)
+    axes = np.array(fig.axes).reshape(3, 3)
+    for (row, col), ax in np.ndenumerate(axes):
+        (x, corrected), (_, printed), (xp, pin_values) = line_data(ax)
+        assert (x[0], x[-1], x.size) == (-np.pi, np.pi, 91)
+        gap = np.abs(printed - corrected).max()
+        if (row, col) in wrong:
+            assert gap > 1e-3, (row, col, gap)
+            assert "erratum" in ax.get_title()
+        else:
+            assert gap < 1e-12, (row, col, gap)
+        np.testing.assert_allclose(pin_values, np.interp(xp, x, corrected), atol=1e-12)  # Pinocchio agrees
+        assert ax.get_ylabel().endswith("[N·m]" if row == 2 else "[kg·m²]")
+    if which == "thesis":
+        assert "hidden: l1 = l2" in axes[1, 2].get_title()
+    # the (1, 1) curve of D + J is the closed form of eq. (A.44)
+    (x, d11), *_ = line_data(axes[1, 0])
+    q = np.column_stack([np.full_like(x, 0.4), x, np.full_like(x, 0.05)])
+    np.testing.assert_allclose(d11, cf.mass_matrix(q, arm.params)[:, 0, 0], rtol=1e-14)
+
+
+def test_errata_rejects_bad_sweeps(generic_robot: Robot) -> None:
+    with pytest.raises(StateError, match="one value per joint"):
+        plot_errata(generic_robot, v=[0.8, -0.6])
+    with pytest.raises(ParameterError, match="n >= 2"):
+        plot_errata(generic_robot, n=1)
+
+
+# --- comparison and distributions (ch. 4, 0.012) ----------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def two_runs(robot: Robot) -> dict[str, SimulationResult]:
+    traj = ThesisTrajectory()
+    return {
+        "pid": simulate(robot, PID(gravity_model=robot), traj, 0.5),
+        "pid, soft": simulate(robot, PID(kp=900.0, ki=0.0, kd=60.0, gravity_model=robot), traj, 0.5),
+    }
+
+
+def test_comparison_bars_are_the_metrics(two_runs: dict[str, SimulationResult]) -> None:
+    fig = plot_comparison(two_runs)
+    assert_si_and_cited(fig, 6)
+    axes = np.array(fig.axes).reshape(2, 3)
+    metrics = [tracking_metrics(r) for r in two_runs.values()]
+    for j in range(3):
+        heights = [[p.get_height() for p in axes[r, j].patches if isinstance(p, Rectangle)] for r in range(2)]
+        assert heights[0] == [m.joints[j].max_abs_position_error for m in metrics]
+        assert heights[1] == [m.joints[j].rms_position_error for m in metrics]
+        refs = sorted(float(np.asarray(ln.get_ydata())[0]) for ln in axes[0, j].get_lines())
+        assert refs == sorted(pos for pos, _ in REFERENCE_ERRORS.values())
+        assert axes[0, j].get_ylabel() == f"max |e| [{('rad', 'rad', 'm')[j]}]"
+    assert [t.get_text() for t in axes[1, 0].get_xticklabels()] == list(two_runs)
+    by_metadata = plot_comparison(list(two_runs.values()))
+    assert [t.get_text() for t in by_metadata.axes[3].get_xticklabels()] == ["pid\nthesis"] * 2
+    with pytest.raises(ParameterError):
+        plot_comparison([])
+
+
+def fake_batch(values: Array, diverged: NDArray[np.bool_]) -> BatchResult:
+    """A metrics-only BatchResult with ``values`` (B, 3) as every metric; diverged rows are inf."""
+    v = np.where(diverged[:, None], np.inf, values)
+    metrics = BatchMetrics(v, v, v, v, v, cast(Array, diverged))  # a bool array, as simulate_batch's
+    return BatchResult(np.arange(0.0), None, None, None, None, None, None, metrics, ("j1", "j2", "j3"))
+
+
+def test_error_distribution_boxes_are_the_batch_metrics() -> None:
+    rng = np.random.default_rng(5)
+    a = 10.0 ** rng.uniform(-4, -2, (12, 3))
+    b = 10.0 ** rng.uniform(-3, -1, (12, 3))
+    dead = np.zeros(12, dtype=bool)
+    dead[[2, 7]] = True
+    fig = plot_error_distribution({"A": fake_batch(a, np.zeros(12, dtype=bool)), "B": fake_batch(b, dead)})
+    assert_si_and_cited(fig, 3)
+    for j, ax in enumerate(fig.axes):
+        dots = [np.asarray(ln.get_ydata(), float) for ln in ax.get_lines() if ln.get_marker() == "."]
+        np.testing.assert_array_equal(dots[0], a[:, j])
+        np.testing.assert_array_equal(dots[1], b[~dead, j])  # diverged robots left out
+        medians = sorted(float(y[0]) for x, y in line_data(ax) if x.size == 2 and y[0] == y[1])
+        for want in (np.median(a[:, j]), np.median(b[~dead, j])):
+            assert min(abs(m - want) for m in medians) < 1e-15
+        assert ax.get_yscale() == "log" and ax.get_ylabel().endswith(f"[{('rad', 'rad', 'm')[j]}]")
+    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["A", "B\n2 of 12 diverged"]
+    with pytest.raises(ParameterError):
+        plot_error_distribution({"A": fake_batch(a, dead)}, metric="max_abs_torque")  # type: ignore[arg-type]
+
+
+# --- files and the optional dependency --------------------------------------------------------
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg"])
+def test_save_figure_writes_the_format_of_the_suffix(fis: TSKFis, tmp_path: Path, suffix: str) -> None:
+    path = tmp_path / f"mf{suffix}"
+    save_figure(plot_memberships(fis), path, dpi=50)
+    head = path.read_bytes()[:200]
+    assert head.startswith(b"\x89PNG") if suffix == ".png" else b"<svg" in head or b"<?xml" in head
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]  # no temporary file left
+
+
+def test_matplotlib_is_imported_only_when_drawing() -> None:
+    code = "import sys, scara_pin.plotting; print('matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_missing_matplotlib_says_how_to_install(fis: TSKFis, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "matplotlib.figure", None)  # import raises ImportError
+    with pytest.raises(MissingDependencyError, match=re.escape("pip install 'scara-pin[plot]'")):
+        plot_memberships(fis)
+
+
+def _png_size(data: bytes) -> tuple[int, int]:
+    assert data.startswith(b"\x89PNG\r\n\x1a\n")
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def test_readme_figure_is_generated_by_the_script(tmp_path: Path) -> None:
+    """docs/thesis_tracking.png (embedded in README) is what scripts/make_readme_figure.py writes."""
+    repo = Path(__file__).resolve().parents[1]
+    committed = (repo / "docs" / "thesis_tracking.png").read_bytes()
+    assert len(committed) < 300_000
+    out = tmp_path / "fig.png"
+    script = repo / "scripts" / "make_readme_figure.py"
+    subprocess.run([sys.executable, str(script), str(out)], check=True, capture_output=True)
+    assert _png_size(out.read_bytes()) == _png_size(committed) == (1040, 800)
+    assert abs(out.stat().st_size - len(committed)) < 0.05 * len(committed)
