@@ -117,3 +117,16 @@ def test_joint_names_from_another_robot() -> None:
     r.check_joint_names(("joint1", "joint2", "joint3"))
     with pytest.raises(ResultFileError, match="from a robot with joints"):
         r.check_joint_names(("shoulder", "elbow", "wrist"))
+
+
+def test_saved_files_get_normal_permissions(tmp_path: Path) -> None:
+    """Atomic writes go through mkstemp (0600); the final file must look like open() made it."""
+    import os
+
+    mask = os.umask(0o022)
+    os.umask(mask)
+    path = _result().save(tmp_path / "run.npz")
+    assert path.stat().st_mode & 0o777 == 0o666 & ~mask
+    path.chmod(0o640)
+    _result(seed=2).save(path)  # replacing keeps the existing file's mode
+    assert path.stat().st_mode & 0o777 == 0o640

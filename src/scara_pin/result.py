@@ -32,19 +32,32 @@ FORMAT_VERSION = 1
 _ARRAYS = ("t", "q", "v", "q_d", "v_d", "tau", "u")
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_FILE_MODE = 0o666 & ~_umask()
+"""Permissions of new files, as ``open()`` would create them (``mkstemp`` makes them 0600)."""
+
+
 def atomic_write_bytes(path: str | PathLike[str], write: Any) -> Path:
     """Write a file atomically: ``write(fileobj)`` fills a temporary file renamed to ``path``.
 
     The temporary file lives in the destination directory (so the rename is atomic on POSIX)
-    and is removed if ``write`` raises.
+    and is removed if ``write`` raises. The file gets the permissions of the file it replaces,
+    or those ``open()`` gives a new file under the process umask.
     """
     dest = Path(path)
     dest.parent.mkdir(parents=True, exist_ok=True)
+    mode = dest.stat().st_mode & 0o777 if dest.exists() else _FILE_MODE
     fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
     try:
         with os.fdopen(fd, "wb") as fh:
             write(fh)
             fh.flush()
+            os.fchmod(fh.fileno(), mode)
             os.fsync(fh.fileno())
         os.replace(tmp, dest)
     except BaseException:
