@@ -5,13 +5,15 @@ interpreter), in an empty temporary working directory; any cell that raises fail
 The notebooks assert their own results (thesis reproduction, errata sizes, FLL agreement, the
 meshcat server being gone after ``close()``), so this is also an integration test.
 
-Time budget: all five together ≤ 60 s on the 2-core reference machine, measured ≈ 35 s
-(01 ≈ 5 s, 02 ≈ 4 s, 03 ≈ 7 s, 04 ≈ 15 s with its 48-plant Monte-Carlo, 05 ≈ 3 s, kernel
-start-up included). The limits enforced here leave room for a slow CI runner: CELL_TIMEOUT per
-cell and NOTEBOOK_BUDGET per notebook. The executions are marked ``slow``
-(``pytest -m "not slow"`` skips them; the checks of the stored notebooks still run).
+Time budget: all six together ≤ 90 s on the 2-core reference machine, measured ≈ 63 s
+(01 ≈ 5 s, 02 ≈ 4 s, 03 ≈ 7 s, 04 ≈ 15 s with its 48-plant Monte-Carlo, 05 ≈ 3 s, 06 ≈ 28 s
+with its tuning run and Dask sweep, kernel start-up included). The limits enforced here leave
+room for a slow CI runner: CELL_TIMEOUT per cell and NOTEBOOK_BUDGET per notebook. The
+executions are marked ``slow`` (``pytest -m "not slow"`` skips them; the checks of the stored
+notebooks still run).
 
-Needs the test extra: nbclient, nbformat, ipykernel, and pyfuzzylite for notebook 02.
+Needs the test extra: nbclient, nbformat, ipykernel, pyfuzzylite for notebook 02, dask and
+scipy for notebook 06.
 """
 
 from __future__ import annotations
@@ -45,8 +47,15 @@ EXPECTED = [
     "03_thesis_reproduction",
     "04_robustness",
     "05_playback",
+    "06_tuning_and_sweeps",
 ]
-FIGURES = {"01_model_and_errata": 2, "02_tsk_controller": 4, "03_thesis_reproduction": 3, "04_robustness": 5}
+FIGURES = {
+    "01_model_and_errata": 2,
+    "02_tsk_controller": 4,
+    "03_thesis_reproduction": 3,
+    "04_robustness": 5,
+    "06_tuning_and_sweeps": 2,
+}
 """Figures (``image/png`` outputs) each notebook must display."""
 
 CELL_TIMEOUT = 180
@@ -74,7 +83,7 @@ def test_the_kernel_runs_this_interpreter() -> None:
     assert spec.argv[0] in {"python", "python3", f"python{sys.version_info[0]}", sys.executable}, spec.argv
 
 
-def test_the_five_notebooks_are_there() -> None:
+def test_the_notebooks_are_there() -> None:
     assert [p.stem for p in NOTEBOOKS] == EXPECTED
     assert not (REPO / "notebooks" / ".gitkeep").exists()
 

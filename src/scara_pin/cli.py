@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from .cli_sweep import add_commands
 from .control import CONTROLLERS
 from .exceptions import ParameterError, ScaraPinError, ViewerError
 
@@ -146,7 +147,8 @@ def _errata(args: argparse.Namespace) -> int:
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="scara-pin",
-        description="The thesis SCARA arm in Pinocchio: validation, errata, tracking, playback.",
+        description="The thesis SCARA arm in Pinocchio: validation, errata, tracking, playback, "
+        "sweeps, tuning.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -211,6 +213,8 @@ def _parser() -> argparse.ArgumentParser:
         "--urdf", metavar="PATH", help="URDF the result was produced with (default: shipped arm)"
     )
     ply.set_defaults(func=_play)
+
+    add_commands(sub)  # sweep, tune
 
     err = sub.add_parser("errata", help="list the thesis errata")
     err.add_argument("--markdown", action="store_true", help="print the full Markdown document")

@@ -8,6 +8,8 @@ how to fix it.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+
 __all__ = [
     "MissingDependencyError",
     "ModelStructureError",
@@ -17,6 +19,9 @@ __all__ = [
     "ScaraPinError",
     "SimulationDivergedError",
     "StateError",
+    "SweepError",
+    "SweepSpecError",
+    "SweepStoreError",
     "URDFError",
     "URDFNotFoundError",
     "ViewerError",
@@ -70,3 +75,44 @@ class ResultFileError(ScaraPinError, ValueError):
 
 class ViewerError(ScaraPinError, RuntimeError):
     """The meshcat viewer could not start or serve (e.g. no free port)."""
+
+
+class SweepSpecError(ParameterError):
+    """A sweep specification is malformed: unknown variable, empty grid, bad TOML, ..."""
+
+
+class SweepStoreError(ScaraPinError, ValueError):
+    """A sweep store belongs to another sweep, or one of its files is unreadable."""
+
+
+class SweepError(ScaraPinError, RuntimeError):
+    """Rows of a sweep failed; finished rows are kept in the store.
+
+    The rows, inputs and reasons travel in ``args`` so that the error survives pickling
+    between processes and Dask workers.
+
+    Attributes
+    ----------
+    rows : tuple of int
+        Row numbers of the failing rollouts.
+    inputs : tuple of dict
+        Their variables (as in the table's input columns).
+    reasons : tuple of str
+        Why each failed (the exception type and message).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        rows: Sequence[int] = (),
+        inputs: Sequence[Mapping[str, float | str]] = (),
+        reasons: Sequence[str] = (),
+    ) -> None:
+        rows_, inputs_ = tuple(int(r) for r in rows), tuple(dict(i) for i in inputs)
+        super().__init__(message, rows_, inputs_, tuple(reasons))
+        self.rows: tuple[int, ...] = rows_
+        self.inputs: tuple[dict[str, float | str], ...] = inputs_
+        self.reasons: tuple[str, ...] = tuple(reasons)
+
+    def __str__(self) -> str:
+        return str(self.args[0])

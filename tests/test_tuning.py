@@ -1,0 +1,125 @@
+"""Gain tuning: the acceptance criteria under doubled payload, the cost, budgets, executors."""
+
+from __future__ import annotations
+
+import importlib
+import multiprocessing
+import os
+from collections.abc import Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+import pytest
+
+from scara_pin import ScaraParameters
+from scara_pin.batch import BatchMetrics
+from scara_pin.control import FuzzyGains
+from scara_pin.exceptions import ParameterError
+from scara_pin.tuning import GainBounds, TrackingCost, TuningResult, evaluate_gains, tune_gains
+
+
+def _require(name: str) -> Any:
+    """Import ``name``; in CI, which installs the test extra, a missing module fails instead of skipping."""
+    return importlib.import_module(name) if os.environ.get("CI") == "true" else pytest.importorskip(name)
+
+
+DOUBLED = [ScaraParameters().with_payload(1.0)]
+"""The plant with its payload doubled: m3 = 1 kg → 2 kg (the controller's model stays nominal)."""
+
+
+@pytest.fixture(scope="module")
+def tuned() -> TuningResult:
+    """Tuned on the thesis scenario with doubled payload, 2 s horizon, 900 rollouts (≈ 8 s)."""
+    _require("scipy")
+    return tune_gains("thesis", plants=DOUBLED, budget=900, duration=2.0, seed=0)
+
+
+@pytest.fixture(scope="module")
+def process_pool() -> Iterator[Executor]:
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        yield pool
+
+
+def test_tuned_gains_beat_the_hand_set_gains_and_meet_the_acceptance(tuned: TuningResult) -> None:
+    assert tuned.after.cost < 0.25 * tuned.before.cost  # on the tuning horizon
+    hand, new = (
+        evaluate_gains(g, plants=DOUBLED, duration=10.0) for g in (FuzzyGains.from_bandwidth(), tuned.gains)
+    )
+    assert new.cost < 0.25 * hand.cost  # and on the full 10 s thesis run
+    assert hand.steady_max_abs_position_error > 3e-3  # the prismatic offset of the hand-set gains
+    assert new.steady_max_abs_position_error <= 1e-3
+    assert new.within_limits
+    for j in new.metrics[0].joints:
+        assert j.max_abs_torque < j.effort_limit
+
+
+def test_history_and_budget(tuned: TuningResult) -> None:
+    assert tuned.rollouts == 900  # 45 candidates x (1 + 19 generations)
+    assert tuned.history.size == 20 and np.all(np.diff(tuned.history) <= 0)
+    assert tuned.history[0] <= tuned.before.cost  # the hand-set gains are in the first population
+    # the population is one batch, the check one robot: the cost is the same to the bit
+    assert tuned.history[-1] == tuned.after.cost
+    lo, hi = np.exp(GainBounds().log_box()).T
+    point = np.concatenate([tuned.omega, tuned.zeta, tuned.error_range])
+    assert np.all((lo <= point) & (point <= hi))
+    ref = FuzzyGains.from_bandwidth(omega=tuned.omega, zeta=tuned.zeta, error_range=tuned.error_range)
+    assert all(np.array_equal(getattr(ref, f), getattr(tuned.gains, f)) for f in ("error", "rate", "output"))
+
+
+def test_populations_on_a_process_pool_give_the_same_result(process_pool: Executor) -> None:
+    _require("scipy")
+    kw: dict[str, Any] = {
+        "plants": [*DOUBLED, ScaraParameters()],
+        "budget": 54,
+        "popsize": 1,
+        "duration": 0.5,
+    }
+    here = tune_gains("thesis", **kw)
+    there = tune_gains("thesis", **kw, executor=process_pool, chunk_size=4)
+    assert np.array_equal(here.history, there.history) and here.rollouts == there.rollouts == 54
+    assert all(
+        np.array_equal(getattr(here.gains, f), getattr(there.gains, f)) for f in ("error", "rate", "output")
+    )
+
+
+def test_hand_set_gains_reproduce_the_thesis_run() -> None:
+    ev = evaluate_gains(FuzzyGains.from_bandwidth(), "thesis", duration=10.0)
+    m = ev.metrics[0]
+    assert m.max_abs_position_error == pytest.approx(6.881e-3, rel=1e-3)  # README reproduction table
+    assert m.steady_max_abs_position_error == pytest.approx(1.997e-5, rel=1e-3)
+    assert ev.within_limits and ev.costs.shape == (1,)
+
+
+def test_cost_is_the_documented_formula() -> None:
+    z = np.zeros((2, 3))
+    m = BatchMetrics(
+        max_abs_position_error=z,
+        rms_position_error=np.array([[1e-3, 2e-3, 0.0], [0.0, 0.0, 0.0]]),
+        steady_max_abs_position_error=np.array([[0.0, 0.0, 3e-3], [0.0, 0.0, 0.0]]),
+        max_abs_velocity_error=z,
+        max_abs_torque=np.array([[0.0, 0.0, 0.0], [95.0, 75.0, 0.0]]),
+        diverged=np.array([False, False]),
+    )
+    limits = np.array([[100.0, 75.0, 400.0]] * 2)
+    J = TrackingCost()(m, limits)
+    assert J[0] == pytest.approx(1.0 + 2.0 + 3.0)
+    r = np.array([0.95, 1.0])  # joint 2 at its limit: saturated
+    assert J[1] == pytest.approx(0.1 * r.sum() + 1000 * ((r - 0.9) ** 2).sum() + 100)
+    dead = replace(m, diverged=np.array([True, False]))
+    assert TrackingCost()(dead, limits)[0] == 1e6
+    assert TrackingCost(aggregate="mean").combine(np.array([[1.0, 3.0]])).tolist() == [2.0]
+    assert TrackingCost().combine(np.array([[1.0, 3.0]])).tolist() == [3.0]
+
+
+def test_bad_arguments_are_refused() -> None:
+    _require("scipy")
+    with pytest.raises(ParameterError, match="budget 50 rollouts buys less than two generations"):
+        tune_gains(budget=50)
+    with pytest.raises(ParameterError, match=r"GainBounds\.omega needs 0 < lo < hi"):
+        tune_gains(bounds=GainBounds(omega=(50.0, 10.0)))
+    with pytest.raises(ParameterError, match="aggregate"):
+        TrackingCost(aggregate="median")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="popsize"):
+        tune_gains(popsize=0)
