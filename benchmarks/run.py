@@ -241,14 +241,25 @@ def bench_rollout(rep: Report, duration: float, repeat: int) -> None:
 
 
 def _peak_rss_mb(code: str) -> float:
-    """Peak resident memory [MB] of a fresh Python process running ``code``."""
-    script = f"{code}\nimport resource; print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+    """Peak resident memory [MB] of a fresh Python process running ``code``.
+
+    Read from ``VmHWM`` in /proc/self/status: ``ru_maxrss`` would include the pages of the
+    forked parent (it is not reset by exec).
+    """
+    script = (
+        f"{code}\nimport re; from pathlib import Path\n"
+        "print(re.search(r'VmHWM:\\s*(\\d+)', Path('/proc/self/status').read_text()).group(1))"
+    )
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     return int(out.stdout.split()[-1]) / 1024.0
 
 
-def bench_batch(rep: Report, sizes: list[int], duration: float) -> None:
-    """simulate_batch throughput vs sequential simulate and bare abaInParallel, and memory."""
+def bench_batch(rep: Report, sizes: list[int], duration: float, memory_duration: float) -> None:
+    """simulate_batch throughput vs sequential simulate and bare abaInParallel, and memory.
+
+    Throughput over ``duration`` seconds of the thesis run; the peak memory of a metrics-only
+    batch of the largest size over ``memory_duration`` and a quarter of it (flat in steps).
+    """
     robot = load_robot()
     ctrl = FuzzyComputedTorque(robot)
     steps = round(duration / 1e-3)
@@ -256,17 +267,25 @@ def bench_batch(rep: Report, sizes: list[int], duration: float) -> None:
     seq_rate = (steps + 1) / single
     pool = pin.ModelPool(robot.model, robot.threads)
     for B in sizes:
-        t = median_time(
-            lambda B=B: simulate_batch(robot, ctrl, ThesisTrajectory(), duration, batch=B, record="metrics"),
-            repeat=3 if B < 1000 else 1,
-        )
-        rate = B * (steps + 1) / t
-        q = np.zeros((3, B))
+        # bare ABA on states of the same batch, and the batch itself, interleaved: the ratio
+        # is the median of per-round ratios, robust to the machine's speed drifting
+        q = np.ascontiguousarray(np.random.default_rng(B).uniform(-1.0, 1.0, (3, B)))
         out = np.empty((3, B))
-        bare = median_time(
-            lambda q=q, out=out: pin.abaInParallel(robot.threads, pool, q, q, q, out), repeat=5, number=200
-        )
-        bare_rate = B / bare
+        rounds = []
+        for _ in range(3):
+            t = median_time(
+                lambda B=B: simulate_batch(
+                    robot, ctrl, ThesisTrajectory(), duration, batch=B, record="metrics"
+                ),
+                repeat=1,
+            )
+            bare = median_time(
+                lambda q=q, out=out: pin.abaInParallel(robot.threads, pool, q, q, q, out),
+                repeat=3,
+                number=200,
+            )
+            rounds.append((B * (steps + 1) / t, B / bare, t))
+        rate, bare_rate, t = sorted(rounds, key=lambda r: r[0] / r[1])[1]
         rep.add(
             "batch",
             f"simulate_batch B={B}, metrics only",
@@ -299,6 +318,7 @@ def bench_batch(rep: Report, sizes: list[int], duration: float) -> None:
         f"simulate_batch(r, FuzzyComputedTorque(r), ThesisTrajectory(), {{d}}, batch={B}, record='metrics')"
     )
     base = _peak_rss_mb(code.split("simulate_batch(r")[0])
+    duration = memory_duration
     short, full = (_peak_rss_mb(code.replace("{d}", str(d))) for d in (duration / 4, duration))
     rep.add(
         "batch",
@@ -383,13 +403,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.smoke:
         bench_tsk(rep, [1, 3, 1000], repeat=3)
         bench_rollout(rep, 0.2, repeat=1)
-        bench_batch(rep, [10], 0.2)
+        bench_batch(rep, [10], 0.2, 0.2)
         bench_dynamics(rep, 100)
     else:
         quick = args.quick
         bench_tsk(rep, [1, 3, 1_000, 10_000] + ([] if quick else [1_000_000]), repeat=5 if quick else 9)
         bench_rollout(rep, 2.0 if quick else 10.0, repeat=3 if quick else 5)
-        bench_batch(rep, [10, 100] if quick else [10, 100, 1000], 2.0 if quick else 10.0)
+        bench_batch(rep, [10, 100] if quick else [10, 100, 1000], 2.0, 10.0)
         bench_dynamics(rep, 1000)
     if args.json:
         print(

@@ -14,13 +14,14 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from .control import Controller
 from .exceptions import ParameterError, SimulationDivergedError
 from .metrics import STEADY_FROM
 from .result import SimulationResult
-from .robot import Robot
+from .robot import WORLD, Robot
 from .simulation import RUNAWAY_SPEED_FACTOR, _noise, _steps, metadata
 from .trajectory import Trajectory
 
@@ -108,14 +109,31 @@ class BatchResult:
         )
 
 
-def _groups(plants: Sequence[Robot]) -> list[tuple[Robot, NDArray[np.intp]]]:
-    """Robots sharing parameters, so that one abaInParallel call advances each group."""
+_MIN_PARALLEL = 8
+"""Smallest group of identical plants advanced by one ``abaInParallel`` call (measured)."""
+
+
+def _groups(plants: Sequence[Robot]) -> list[tuple[Robot, int | slice | NDArray[np.intp]]]:
+    """Robots sharing parameters, so that one abaInParallel call advances each group.
+
+    A group is indexed by an ``int`` (one robot: a plain ``pin.aba`` call, no pool; groups
+    smaller than :data:`_MIN_PARALLEL` are split into such), a ``slice`` (contiguous robots:
+    views, no copies) or an index array.
+    """
     index: dict[Any, list[int]] = {}
     first: dict[Any, Robot] = {}
     for i, r in enumerate(plants):
         index.setdefault(r.params, []).append(i)
         first.setdefault(r.params, r)
-    return [(first[k], np.asarray(v, dtype=np.intp)) for k, v in index.items()]
+    out: list[tuple[Robot, int | slice | NDArray[np.intp]]] = []
+    for key, rows in index.items():
+        if len(rows) < _MIN_PARALLEL:  # a pool call costs more than a few plain ones
+            out += [(first[key], i) for i in rows]
+        elif rows == list(range(rows[0], rows[-1] + 1)):
+            out.append((first[key], slice(rows[0], rows[-1] + 1)))
+        else:
+            out.append((first[key], np.asarray(rows, dtype=np.intp)))
+    return out
 
 
 def simulate_batch(
@@ -189,7 +207,15 @@ def simulate_batch(
     tau = u = np.zeros((B, 3))
     err, acc = np.empty((B, 3)), np.empty((B, 3))
     neg_limit, trip = -limit, float(vmax.min())
-    single = groups[0][0] if len(groups) == 1 else None  # one shared plant: no gathering
+    single = groups[0][0] if len(groups) == 1 and not isinstance(groups[0][1], int) else None
+    pools = {id(p): pin.ModelPool(p.model, p.threads) for p, i in groups if not isinstance(i, int)}
+    out = {
+        id(p): np.empty((len(range(B)[i]) if isinstance(i, slice) else len(i), 3))
+        for p, i in groups
+        if not isinstance(i, int)
+    }
+    viscous = np.stack([r._viscous for r in group])  # per-robot arm-side friction (A.45)
+    coulomb = np.stack([r._coulomb for r in group])
     compute = controller.compute
     controller.reset(B)
     steady = t >= STEADY_FROM
@@ -222,10 +248,16 @@ def simulate_batch(
             break
         if single is not None:
             a = single.forward_dynamics(q, v, tau, check=False)
-        else:
+        else:  # several plants: friction for all at once, then one ABA call per group
+            tau_net = tau - (viscous * v + coulomb * np.sign(v))
             a = acc
             for plant, idx in groups:
-                a[idx] = plant.forward_dynamics(q[idx], v[idx], tau[idx], check=False)
+                if isinstance(idx, int):
+                    a[idx] = pin.aba(plant.model, plant.data, q[idx], v[idx], tau_net[idx], WORLD)
+                else:
+                    qg, vg, tg = (np.ascontiguousarray(x[idx]).T for x in (q, v, tau_net))
+                    pin.abaInParallel(plant.threads, pools[id(plant)], qg, vg, tg, out[id(plant)].T)
+                    a[idx] = out[id(plant)]
         if any_dead:
             a[~alive] = 0.0
         a *= dt

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -283,30 +283,39 @@ def friction(v: ArrayLike, params: ScaraParameters, *, printed: bool = False) ->
     return out
 
 
-def inverse_dynamics(q: ArrayLike, v: ArrayLike, a: ArrayLike, params: ScaraParameters) -> Array:
+def inverse_dynamics(
+    q: ArrayLike, v: ArrayLike, a: ArrayLike, params: ScaraParameters, *, check: bool = True
+) -> Array:
     """Joint efforts τ = (D(q) + J) q̈ + h(q, q̇) + f(q̇) + g(q), ``(..., 3)`` (thesis eq. 2.51).
 
     The corrected closed form (eqs. A.38, A.44, A.45, A.46) evaluated entry by entry, without
     forming D: the vectorised twin of Pinocchio's RNEA plus friction, used by the controllers
-    for batches of robots (it agrees with Pinocchio to ~1e-13, tested).
+    for batches of robots (it agrees with Pinocchio to ~1e-13, tested). ``check=False`` skips
+    the validation of trusted float64 arrays of equal shape (inner loops).
     """
-    _, _, c2, s2, _, _, _ = _trig(q)
-    va, aa = as_joint_array(v, "v"), as_joint_array(a, "a")
+    if check:
+        qa, va, aa = as_joint_array(q, "q"), as_joint_array(v, "v"), as_joint_array(a, "a")
+        qa, va, aa = np.broadcast_arrays(qa, va, aa)
+    else:
+        qa, va, aa = cast(Array, q), cast(Array, v), cast(Array, a)
     p = params
     l1, l2, m2, m3 = p.l1, p.l2, p.m2, p.m3
     j1, j2, j3 = p.armature
     k = l1 * l2
-    d11 = (p.m1 * l1**2 / 3 + m2 * (l1**2 + l2**2 / 3) + m3 * (l1**2 + l2**2) + j1) + (m2 + 2 * m3) * k * c2
-    d12 = (m2 * l2**2 / 3 + m3 * l2**2) + (0.5 * m2 + m3) * k * c2
+    c2, s2 = np.cos(qa[..., 1]), np.sin(qa[..., 1])
+    d11 = (p.m1 * l1**2 / 3 + m2 * (l1**2 + l2**2 / 3) + m3 * (l1**2 + l2**2) + j1) + ((m2 + 2 * m3) * k) * c2
+    d12 = (m2 * l2**2 / 3 + m3 * l2**2) + ((0.5 * m2 + m3) * k) * c2
     d22 = m2 * l2**2 / 3 + m3 * l2**2 + j2
-    H = (0.5 * m2 + m3) * k * s2
-    w1, w2 = va[..., 0], va[..., 1]
-    a1, a2 = aa[..., 0], aa[..., 1]
-    f = friction(va, p)
-    t1 = d11 * a1 + d12 * a2 - H * (2.0 * w1 * w2 + w2 * w2) + f[..., 0]
-    t2 = d12 * a1 + d22 * a2 + H * w1 * w1 + f[..., 1]
-    t3 = (m3 + j3) * aa[..., 2] + m3 * p.g0 + f[..., 2]
-    return np.stack(np.broadcast_arrays(t1, t2, t3), axis=-1)
+    H = ((0.5 * m2 + m3) * k) * s2
+    w1, w2, a1, a2 = va[..., 0], va[..., 1], aa[..., 0], aa[..., 1]
+    n = np.asarray(p.gear_ratio)
+    tau: Array = (n**2 * np.asarray(p.viscous_friction)) * va + (
+        n * np.asarray(p.coulomb_friction)
+    ) * np.sign(va)
+    tau[..., 0] += d11 * a1 + d12 * a2 - H * (2.0 * w1 * w2 + w2 * w2)
+    tau[..., 1] += d12 * a1 + d22 * a2 + H * (w1 * w1)
+    tau[..., 2] += (m3 + j3) * aa[..., 2] + m3 * p.g0
+    return tau
 
 
 @dataclass(frozen=True)

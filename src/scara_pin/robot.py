@@ -23,9 +23,13 @@ from .exceptions import ParameterError, StateError
 from .parameters import ScaraParameters
 from .urdf_io import pinocchio_model, read_urdf
 
-__all__ = ["Robot", "load_robot"]
+__all__ = ["WORLD", "Robot", "load_robot"]
 
 Array = NDArray[np.float64]
+
+WORLD = pin.Convention.WORLD
+"""ABA convention of every single-robot call: ``abaInParallel`` uses it, so one robot and a
+batch give bit-identical accelerations (the default LOCAL convention differs in the last bits)."""
 
 
 class Robot:
@@ -137,14 +141,16 @@ class Robot:
     def _parallel(self, fn: Any, arrays: list[Array]) -> Array:
         """Batched RNEA/ABA on ``self.threads`` threads (``pin.*InParallel``), else one call."""
         if arrays[0].ndim == 1:
-            single = pin.rnea if fn is pin.rneaInParallel else pin.aba
-            return np.array(single(self.model, self.data, *arrays), dtype=np.float64)
+            if fn is pin.rneaInParallel:
+                return np.array(pin.rnea(self.model, self.data, *arrays), dtype=np.float64)
+            return np.array(pin.aba(self.model, self.data, *arrays, WORLD), dtype=np.float64)
         if self._pool is None:
             self._pool = pin.ModelPool(self.model, self.threads)
-        out = np.empty((3, arrays[0].shape[0]))
-        fn(self.threads, self._pool, *(np.ascontiguousarray(a.T) for a in arrays), out)
-        batch: Array = out.T
-        return batch
+        # A C-ordered (B, 3) array is a column-major (3, B) matrix: Eigen reads and writes the
+        # transposes in place, no copies.
+        out = np.empty((arrays[0].shape[0], 3))
+        fn(self.threads, self._pool, *(np.ascontiguousarray(a).T for a in arrays), out.T)
+        return out
 
     def _checked(self, arrays: tuple[ArrayLike, ...], names: tuple[str, ...]) -> list[Array]:
         out = [as_joint_array(a, n, max_ndim=2) for a, n in zip(arrays, names, strict=True)]

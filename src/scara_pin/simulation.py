@@ -26,7 +26,7 @@ from .arrays import as_joint_array
 from .control import Controller
 from .exceptions import ParameterError, SimulationDivergedError
 from .result import SimulationResult
-from .robot import Robot
+from .robot import WORLD, Robot
 from .trajectory import Trajectory
 
 __all__ = ["simulate"]
@@ -148,7 +148,7 @@ def simulate(
     trip = float(np.min(vmax)) ** 2
 
     def accel(qq: Array, vv: Array, tt: Array) -> Array:
-        return np.asarray(pin.aba(model, data, qq, vv, tt - fv * vv - fc * np.sign(vv)))
+        return np.asarray(pin.aba(model, data, qq, vv, tt - fv * vv - fc * np.sign(vv), WORLD))
 
     X, TAU, U = np.empty((n + 1, 6)), np.empty((n + 1, 3)), np.empty((n + 1, 3))
     x = np.empty(6)  # the state (q, v); q and v are views, updated in place
