@@ -214,8 +214,7 @@ def simulate_batch(
         for p, i in groups
         if not isinstance(i, int)
     }
-    viscous = np.stack([r._viscous for r in group])  # per-robot arm-side friction (A.45)
-    coulomb = np.stack([r._coulomb for r in group])
+    viscous, coulomb = (np.stack(c) for c in zip(*(r.friction_coefficients for r in group), strict=True))
     compute = controller.compute
     controller.reset(B)
     steady = t >= STEADY_FROM

@@ -64,10 +64,20 @@ class Robot:
         n = np.asarray(params.gear_ratio)
         self._viscous = n**2 * np.asarray(params.viscous_friction)  # N² f_v, arm side (A.45)
         self._coulomb = n * np.asarray(params.coulomb_friction)  # N f_c, arm side (A.45 corrected)
+        self._viscous.setflags(write=False)
+        self._coulomb.setflags(write=False)
 
     def __repr__(self) -> str:
         src = str(self.urdf_path) if self.urdf_path is not None else "ScaraParameters"
         return f"Robot(nq={self.model.nq}, joints={list(self.joint_names)}, source={src!r})"
+
+    @property
+    def friction_coefficients(self) -> tuple[Array, Array]:
+        """Arm-side friction coefficients (N² f_v, N f_c) per joint (thesis eq. A.45, corrected).
+
+        Viscous in [N·m·s/rad, N·m·s/rad, N·s/m], dry in [N·m, N·m, N]; read-only arrays.
+        """
+        return self._viscous, self._coulomb
 
     @property
     def effort_limit(self) -> Array:

@@ -140,7 +140,7 @@ def simulate(
     noise = _noise(noise_std)
     rng = np.random.default_rng(seed)
     model, data = robot.model, robot.data
-    fv, fc = robot._viscous, robot._coulomb
+    fv, fc = robot.friction_coefficients
     limit = robot.effort_limit
     neg_limit = -limit
     vmax = RUNAWAY_SPEED_FACTOR * robot.velocity_limit
