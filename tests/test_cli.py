@@ -99,7 +99,7 @@ def test_track_bad_input_exits_two() -> None:
     out = _run("track", "--payload", "-1")
     assert out.returncode == 2 and "payload" in out.stderr
     out = _run("track", "--duration", "0.0005")
-    assert out.returncode == 2 and "multiple of dt" in out.stderr
+    assert out.returncode == 2 and "multiple of the controller period" in out.stderr
 
 
 def test_play_writes_standalone_html(tmp_path: Path, short_result: object) -> None:

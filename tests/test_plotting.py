@@ -27,9 +27,9 @@ from numpy.typing import NDArray
 
 from scara_pin import MissingDependencyError, ParameterError, Robot, StateError
 from scara_pin import closed_form as cf
-from scara_pin.batch import BatchMetrics, BatchResult
+from scara_pin.batch import BatchResult
 from scara_pin.control import PID, FuzzyGains
-from scara_pin.metrics import REFERENCE_ERRORS, tracking_metrics
+from scara_pin.metrics import REFERENCE_ERRORS, BatchMetrics, tracking_metrics
 from scara_pin.plotting import (
     plot_comparison,
     plot_control_surface,
@@ -281,7 +281,8 @@ def test_comparison_bars_are_the_metrics(two_runs: dict[str, SimulationResult]) 
 def fake_batch(values: Array, diverged: NDArray[np.bool_]) -> BatchResult:
     """A metrics-only BatchResult with ``values`` (B, 3) as every metric; diverged rows are inf."""
     v = np.where(diverged[:, None], np.inf, values)
-    metrics = BatchMetrics(v, v, v, v, v, cast(Array, diverged))  # a bool array, as simulate_batch's
+    steady = np.full(len(v), 9001)
+    metrics = BatchMetrics(v, v, v, v, v, v, diverged.astype(bool), steady)  # bool flags, as simulate_batch's
     return BatchResult(np.arange(0.0), None, None, None, None, None, None, metrics, ("j1", "j2", "j3"))
 
 

@@ -13,10 +13,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from scara_pin import ScaraParameters
-from scara_pin.batch import BatchMetrics
-from scara_pin.control import FuzzyGains
+from scara_pin import ScaraParameters, load_robot
+from scara_pin.control import FuzzyComputedTorque, FuzzyGains
 from scara_pin.exceptions import ParameterError
+from scara_pin.metrics import BatchMetrics, tracking_metrics
+from scara_pin.simulation import simulate
+from scara_pin.trajectory import ThesisTrajectory
 from scara_pin.tuning import GainBounds, TrackingCost, TuningResult, evaluate_gains, tune_gains
 
 
@@ -85,10 +87,14 @@ def test_populations_on_a_process_pool_give_the_same_result(process_pool: Execut
 
 
 def test_hand_set_gains_reproduce_the_thesis_run() -> None:
+    """The tuning rollouts (metrics only, per-robot gains) give the numbers of the thesis run."""
     ev = evaluate_gains(FuzzyGains.from_bandwidth(), "thesis", duration=10.0)
     m = ev.metrics[0]
-    assert m.max_abs_position_error == pytest.approx(6.881e-3, rel=1e-3)  # README reproduction table
-    assert m.steady_max_abs_position_error == pytest.approx(1.997e-5, rel=1e-3)
+    robot = load_robot()
+    run = tracking_metrics(simulate(load_robot(), FuzzyComputedTorque(robot), ThesisTrajectory(), 10.0))
+    for a, b in zip(m.joints, run.joints, strict=True):
+        assert a.max_abs_position_error == pytest.approx(b.max_abs_position_error, rel=1e-9)
+        assert a.steady_max_abs_position_error == pytest.approx(b.steady_max_abs_position_error, rel=1e-9)
     assert ev.within_limits and ev.costs.shape == (1,)
 
 
@@ -99,8 +105,10 @@ def test_cost_is_the_documented_formula() -> None:
         rms_position_error=np.array([[1e-3, 2e-3, 0.0], [0.0, 0.0, 0.0]]),
         steady_max_abs_position_error=np.array([[0.0, 0.0, 3e-3], [0.0, 0.0, 0.0]]),
         max_abs_velocity_error=z,
+        rms_velocity_error=z,
         max_abs_torque=np.array([[0.0, 0.0, 0.0], [95.0, 75.0, 0.0]]),
         diverged=np.array([False, False]),
+        steady_samples=np.array([9001, 9001]),
     )
     limits = np.array([[100.0, 75.0, 400.0]] * 2)
     J = TrackingCost()(m, limits)

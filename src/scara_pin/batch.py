@@ -1,50 +1,45 @@
-"""Batch rollouts: B robots advanced together, one vectorised controller call per step.
+"""Batch rollouts: B robots advanced together, one vectorised controller call per sample.
 
-:func:`simulate_batch` runs the same loop as :func:`scara_pin.simulation.simulate` (same
-zero-order hold, saturation, semi-implicit Euler step) for B robots at once: the controller
-sees ``(B, 3)`` arrays (gains may differ per robot, ``(B, 3)``), plants that share parameters
-are advanced by one ``pinocchio.abaInParallel`` call, and metrics are accumulated online so
-that ``record="metrics"`` keeps memory independent of the number of steps.
+:func:`simulate_batch` runs the stepping engine of :mod:`scara_pin.stepping` for B robots at
+once: the controller sees ``(B, 3)`` arrays (gains may differ per robot, ``(B, 3)``), plants
+that share parameters are advanced by one ``pinocchio.abaInParallel`` call
+(:class:`~scara_pin.plant.Plant`), and metrics are accumulated online
+(:class:`~scara_pin.metrics.MetricAccumulator`), so that ``record="metrics"`` keeps memory
+independent of the number of steps. :func:`~scara_pin.simulation.simulate` is the batch of one.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from importlib.metadata import version
 from typing import Any, Literal
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from .arrays import as_joint_array
 from .control import Controller
-from .exceptions import ParameterError, SimulationDivergedError
-from .metrics import STEADY_FROM
+from .exceptions import ParameterError
+from .metrics import STEADY_FROM, BatchMetrics
+from .plant import Plant
 from .result import SimulationResult
-from .robot import WORLD, Robot
-from .simulation import RUNAWAY_SPEED_FACTOR, _noise, _steps, metadata
+from .robot import Robot
+from .stepping import INTEGRATORS, Integrator, LoopOutput, run_loop
 from .trajectory import Trajectory
 
-__all__ = ["BatchMetrics", "BatchResult", "simulate_batch"]
+__all__ = ["DEFAULT_DT", "DEFAULT_INTEGRATOR", "BatchResult", "Record", "simulate_batch"]
 
 Array = NDArray[np.float64]
 Record = Literal["full", "decimated", "metrics"]
 
+DEFAULT_INTEGRATOR: Integrator = "midpoint"
+"""Substep scheme of :func:`simulate_batch` and :func:`~scara_pin.simulation.simulate`: with
+the friction events located it is within 2 % of the tight reference on every tracking metric
+of the thesis scenario at ``dt`` = 1 ms (``scripts/convergence.py``, ``tests/test_convergence.py``)."""
 
-@dataclass(frozen=True)
-class BatchMetrics:
-    """Per-robot, per-joint tracking metrics of a batch, each ``(B, 3)`` (SI units).
-
-    ``diverged`` is ``(B,)``: robots whose state ran away (only with
-    ``on_divergence="mark"``); their metrics are ``inf``.
-    """
-
-    max_abs_position_error: Array
-    rms_position_error: Array
-    steady_max_abs_position_error: Array
-    max_abs_velocity_error: Array
-    max_abs_torque: Array
-    diverged: Array
+DEFAULT_DT = 1e-3
+"""Default integration substep in [s] (the default control period)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,13 +49,13 @@ class BatchResult:
     Attributes
     ----------
     t : ndarray, shape (M,)
-        Recorded times in [s] (all steps, every ``decimate``-th, or none for metrics only).
+        Recorded control-sample times in [s] (all, every ``decimate``-th, or none).
     q, v, tau, u : ndarray, shape (B, M, 3), or None
         Recorded states, efforts and corrections (``None`` with ``record="metrics"``).
     q_d, v_d : ndarray, shape (M, 3), or None
         Desired motion at the recorded times (shared by all robots).
     metrics : BatchMetrics
-        Accumulated over every step, whatever is recorded.
+        Accumulated over every control sample, whatever is recorded.
     joint_names : tuple of str
         Joint names.
     metadata : list of dict
@@ -109,31 +104,86 @@ class BatchResult:
         )
 
 
-_MIN_PARALLEL = 8
-"""Smallest group of identical plants advanced by one ``abaInParallel`` call (measured)."""
+def noise_levels(noise_std: ArrayLike | None, n: int) -> tuple[Array, Array] | None:
+    """Position and velocity noise levels from a scalar, ``(n,)`` (positions) or ``(2, n)``.
 
-
-def _groups(plants: Sequence[Robot]) -> list[tuple[Robot, int | slice | NDArray[np.intp]]]:
-    """Robots sharing parameters, so that one abaInParallel call advances each group.
-
-    A group is indexed by an ``int`` (one robot: a plain ``pin.aba`` call, no pool; groups
-    smaller than :data:`_MIN_PARALLEL` are split into such), a ``slice`` (contiguous robots:
-    views, no copies) or an index array.
+    Raises
+    ------
+    ParameterError
+        Negative, non-finite or wrongly shaped levels.
     """
-    index: dict[Any, list[int]] = {}
-    first: dict[Any, Robot] = {}
-    for i, r in enumerate(plants):
-        index.setdefault(r.params, []).append(i)
-        first.setdefault(r.params, r)
-    out: list[tuple[Robot, int | slice | NDArray[np.intp]]] = []
-    for key, rows in index.items():
-        if len(rows) < _MIN_PARALLEL:  # a pool call costs more than a few plain ones
-            out += [(first[key], i) for i in rows]
-        elif rows == list(range(rows[0], rows[-1] + 1)):
-            out.append((first[key], slice(rows[0], rows[-1] + 1)))
-        else:
-            out.append((first[key], np.asarray(rows, dtype=np.intp)))
-    return out
+    if noise_std is None:
+        return None
+    try:
+        arr = np.asarray(noise_std, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ParameterError(f"noise_std must be numbers, got {noise_std!r}") from e
+    if arr.ndim == 0:
+        arr = np.stack([np.full(n, float(arr)), np.zeros(n)])
+    elif arr.shape == (n,):
+        arr = np.stack([arr, np.zeros(n)])
+    if arr.shape != (2, n) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ParameterError(
+            f"noise_std must be finite, >= 0, and a scalar, ({n},) or (2, {n}); "
+            f"got {np.asarray(noise_std).tolist()}"
+        )
+    if not arr.any():
+        return None
+    return arr[0].copy(), arr[1].copy()
+
+
+def initial_state(
+    q0: ArrayLike | None, v0: ArrayLike | None, batch: int, trajectory_start: Array
+) -> tuple[Array, Array]:
+    """Return initial ``(B, n)`` positions and velocities; default: at rest at q_d(0) (an assumption).
+
+    ``q0``/``v0`` may be ``(n,)`` (shared) or ``(B, n)``.
+
+    Raises
+    ------
+    StateError, ParameterError
+        Bad shapes or non-finite values.
+    """
+    n = trajectory_start.shape[-1]
+    out = []
+    for x, name, default in ((q0, "q0", trajectory_start), (v0, "v0", np.zeros(n))):
+        arr = default if x is None else as_joint_array(x, name, n=n, max_ndim=2)
+        if arr.ndim == 2 and arr.shape[0] != batch:
+            raise ParameterError(
+                f"{name} has {arr.shape[0]} rows for a batch of {batch}: give ({n},) or ({batch}, {n})"
+            )
+        out.append(np.array(np.broadcast_to(arr, (batch, n)), dtype=np.float64))
+    return out[0], out[1]
+
+
+def metadata(robot: Robot, controller: Controller, trajectory: Trajectory, **extra: Any) -> dict[str, Any]:
+    """Describe a run: plant parameters, controller, trajectory, versions and options."""
+    p = robot.params
+    return {
+        "plant": {k: getattr(p, k) for k in p.__dataclass_fields__},
+        "controller": controller.describe(),
+        "trajectory": trajectory.describe(),
+        "scenario": trajectory.name,
+        "versions": {pkg: version(pkg) for pkg in ("scara-pin", "pin", "numpy")},
+        **extra,
+    }
+
+
+def run_metadata(
+    plants: Sequence[Robot], controller: Controller, trajectory: Trajectory, out: LoopOutput, **options: Any
+) -> list[dict[str, Any]]:
+    """One metadata dictionary per robot of a run (the plant's own parameters in each)."""
+    base = metadata(plants[0], controller, trajectory, **options, engine=out.stats)
+    return [
+        base | {"plant": {f: getattr(r.params, f) for f in r.params.__dataclass_fields__}} for r in plants
+    ]
+
+
+def check_integrator(integrator: str) -> Integrator:
+    """Return ``integrator`` if it names a scheme of :mod:`scara_pin.stepping`."""
+    if integrator not in INTEGRATORS:
+        raise ParameterError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+    return integrator  # type: ignore[return-value]
 
 
 def simulate_batch(
@@ -141,14 +191,18 @@ def simulate_batch(
     controller: Controller,
     trajectory: Trajectory,
     duration: float,
-    dt: float = 1e-3,
+    dt: float = DEFAULT_DT,
     *,
     batch: int | None = None,
+    q0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
     noise_std: ArrayLike | None = None,
     seed: int = 0,
+    integrator: Integrator = DEFAULT_INTEGRATOR,
     record: Record = "full",
     decimate: int = 10,
     on_divergence: Literal["raise", "mark"] = "raise",
+    steady_from: float = STEADY_FROM,
 ) -> BatchResult:
     """Run B closed loops in lockstep.
 
@@ -157,22 +211,32 @@ def simulate_batch(
     plants : Robot or sequence of Robot
         One plant shared by all robots, or one per robot (different payloads, masses, ...).
     controller : Controller
-        Called once per sample with ``(B, 3)`` arrays; its gains may be ``(B, 3)``.
+        Called once per sample with ``(B, 3)`` arrays (``(3,)`` when B = 1); its gains may be
+        ``(B, 3)``.
     trajectory : Trajectory
-        Desired motion (the same for every robot). Robots start at rest at q_d(0).
+        Desired motion (the same for every robot).
     duration, dt : float
-        Simulated time and integration step in [s].
+        Simulated time and integration substep in [s].
     batch : int, optional
         B when ``plants`` is a single robot (default 1).
+    q0, v0 : array_like, optional
+        Initial state, ``(3,)`` for all robots or ``(B, 3)``; default at rest at q_d(0) (an
+        assumption: the thesis gives no initial state).
     noise_std, seed
-        Sensor noise as in :func:`~scara_pin.simulation.simulate`, independent per robot.
+        Sensor noise as in :func:`~scara_pin.simulation.simulate`; robot i has its own stream
+        (``SeedSequence(seed, spawn_key=(i,))``), so its noise does not depend on B.
+    integrator : {"euler", "rk4"}
+        Substep scheme (:mod:`scara_pin.stepping`).
     record : {"full", "decimated", "metrics"}
-        Keep every step, every ``decimate``-th step, or only the metrics (memory then does
-        not grow with the number of steps).
+        Keep every control sample, every ``decimate``-th one, or only the metrics (memory then
+        does not grow with the number of steps).
     decimate : int
         Recording stride for ``record="decimated"``.
     on_divergence : {"raise", "mark"}
-        Raise :class:`SimulationDivergedError`, or freeze the diverged robot and flag it.
+        Raise :class:`~scara_pin.exceptions.SimulationDivergedError`, or freeze the diverged
+        robot and flag it.
+    steady_from : float
+        Start of the steady metrics window in [s].
     """
     if isinstance(plants, Robot):
         group = [plants] * (batch if batch is not None else 1)
@@ -183,130 +247,56 @@ def simulate_batch(
     B = len(group)
     if B < 1:
         raise ParameterError("simulate_batch needs at least one robot")
-    if record not in ("full", "decimated", "metrics") or on_divergence not in ("raise", "mark"):
-        raise ParameterError("record must be full|decimated|metrics and on_divergence raise|mark")
-    if int(decimate) < 1:
-        raise ParameterError(f"decimate must be >= 1, got {decimate!r}")
+    if record not in ("full", "decimated", "metrics"):
+        raise ParameterError(f"record must be 'full', 'decimated' or 'metrics', got {record!r}")
+    if on_divergence not in ("raise", "mark"):
+        raise ParameterError(f"on_divergence must be 'raise' or 'mark', got {on_divergence!r}")
+    if not isinstance(decimate, int | np.integer) or int(decimate) < 1:
+        raise ParameterError(f"decimate must be an integer >= 1, got {decimate!r}")
+    check_integrator(integrator)
     stride = {"full": 1, "decimated": int(decimate), "metrics": 0}[record]
-    n, hold = _steps(duration, dt, controller.period)
-    t = np.arange(n + 1, dtype=np.float64) * dt
-    q_d, v_d, a_d = trajectory(t)
-    noise = _noise(noise_std)
-    rng = np.random.default_rng(seed)
-    groups = _groups(group)
-    limit = np.stack([r.effort_limit for r in group])
-    vmax = RUNAWAY_SPEED_FACTOR * np.stack([r.velocity_limit for r in group])
-
-    kept = np.arange(0, n + 1, stride) if stride else np.arange(0)
-    rec = {k: np.empty((B, kept.size, 3)) for k in ("q", "v", "tau", "u")} if stride else {}
-    e_max, e_sq, e_steady, de_max, tau_max = (np.zeros((B, 3)) for _ in range(5))
-    alive = np.ones(B, dtype=bool)
-    any_dead = False
-    q = np.tile(q_d[0], (B, 1))
-    v = np.zeros((B, 3))
-    tau = u = np.zeros((B, 3))
-    err, acc = np.empty((B, 3)), np.empty((B, 3))
-    neg_limit, trip = -limit, float(vmax.min())
-    single = groups[0][0] if len(groups) == 1 and not isinstance(groups[0][1], int) else None
-    pools = {id(p): pin.ModelPool(p.model, p.threads) for p, i in groups if not isinstance(i, int)}
-    out = {
-        id(p): np.empty((len(range(B)[i]) if isinstance(i, slice) else len(i), 3))
-        for p, i in groups
-        if not isinstance(i, int)
-    }
-    viscous, coulomb = (np.stack(c) for c in zip(*(r.friction_coefficients for r in group), strict=True))
-    compute = controller.compute
-    controller.reset(B)
-    steady = t >= STEADY_FROM
-    for k in range(n + 1):
-        if k % hold == 0:
-            if noise is None:
-                tau_cmd, u = compute(q, v, q_d[k], v_d[k], a_d[k])
-            else:
-                qm, vm = q + rng.normal(0.0, noise[0], (B, 3)), v + rng.normal(0.0, noise[1], (B, 3))
-                tau_cmd, u = compute(qm, vm, q_d[k], v_d[k], a_d[k])
-            tau = np.minimum(np.maximum(tau_cmd, neg_limit), limit)
-            if any_dead:
-                tau[~alive] = 0.0
-        np.subtract(q_d[k], q, out=err)
-        np.abs(err, out=err)
-        np.maximum(e_max, err, out=e_max)
-        if steady[k]:
-            np.maximum(e_steady, err, out=e_steady)
-        err *= err
-        e_sq += err
-        np.subtract(v_d[k], v, out=err)
-        np.abs(err, out=err)
-        np.maximum(de_max, err, out=de_max)
-        np.abs(tau, out=err)
-        np.maximum(tau_max, err, out=tau_max)
-        if stride and k % stride == 0:
-            j = k // stride
-            rec["q"][:, j], rec["v"][:, j], rec["tau"][:, j], rec["u"][:, j] = q, v, tau, u
-        if k == n:
-            break
-        if single is not None:
-            a = single.forward_dynamics(q, v, tau, check=False)
-        else:  # several plants: friction for all at once, then one ABA call per group
-            tau_net = tau - (viscous * v + coulomb * np.sign(v))
-            a = acc
-            for plant, idx in groups:
-                if isinstance(idx, int):
-                    a[idx] = pin.aba(plant.model, plant.data, q[idx], v[idx], tau_net[idx], WORLD)
-                else:
-                    qg, vg, tg = (np.ascontiguousarray(x[idx]).T for x in (q, v, tau_net))
-                    pin.abaInParallel(plant.threads, pools[id(plant)], qg, vg, tg, out[id(plant)].T)
-                    a[idx] = out[id(plant)]
-        if any_dead:
-            a[~alive] = 0.0
-        a *= dt
-        v += a
-        np.multiply(v, dt, out=err)
-        q += err
-        if not np.abs(v).max() < trip:  # cheap, NaN-safe; the per-robot test only when it trips
-            bad = alive & ~(np.all(np.abs(v) < vmax, axis=1) & np.all(np.isfinite(q), axis=1))
-            if bad.any():
-                i = int(np.argmax(bad))
-                if on_divergence == "raise":
-                    raise SimulationDivergedError(
-                        f"robot {i} of the batch diverged at t = {t[k + 1]:.4g} s: q = {q[i].tolist()}, "
-                        f"q̇ = {v[i].tolist()}; lower the gains or pass on_divergence='mark'"
-                    )
-                alive &= ~bad
-                any_dead = True
-                q[bad], v[bad] = np.nan_to_num(q[bad]), 0.0
-    dead = ~alive
-    metrics = BatchMetrics(
-        max_abs_position_error=np.where(dead[:, None], np.inf, e_max),
-        rms_position_error=np.where(dead[:, None], np.inf, np.sqrt(e_sq / (n + 1))),
-        steady_max_abs_position_error=np.where(dead[:, None], np.inf, e_steady),
-        max_abs_velocity_error=np.where(dead[:, None], np.inf, de_max),
-        max_abs_torque=tau_max,
-        diverged=dead,
-    )
-    base = metadata(
-        group[0],
+    start = np.asarray(trajectory(np.zeros(1))[0][0], dtype=np.float64)
+    q_init, v_init = initial_state(q0, v0, B, start)
+    noise = noise_levels(noise_std, q_init.shape[1])
+    out = run_loop(
+        Plant(group),
         controller,
         trajectory,
+        duration,
+        dt,
+        q0=q_init,
+        v0=v_init,
+        noise=noise,
+        seed=seed,
+        integrator=integrator,
+        stride=stride,
+        on_divergence=on_divergence,
+        steady_from=steady_from,
+    )
+    metas = run_metadata(
+        group,
+        controller,
+        trajectory,
+        out,
         dt=dt,
         duration=duration,
-        integrator="euler",
+        integrator=integrator,
         seed=seed,
+        steady_from=steady_from,
         noise_std=None if noise is None else [noise[0].tolist(), noise[1].tolist()],
     )
-    metas = [
-        base | {"plant": {f: getattr(r.params, f) for f in r.params.__dataclass_fields__}, "batch_index": i}
-        for i, r in enumerate(group)
-    ]
+    if B > 1:
+        metas = [m | {"batch_index": i} for i, m in enumerate(metas)]
+    q_d, v_d, _ = trajectory(out.t) if stride else (None, None, None)
     return BatchResult(
-        t=t[kept],
-        q=rec.get("q"),
-        v=rec.get("v"),
-        tau=rec.get("tau"),
-        u=rec.get("u"),
-        q_d=q_d[kept] if stride else None,
-        v_d=v_d[kept] if stride else None,
-        metrics=metrics,
+        t=out.t,
+        q=out.q,
+        v=out.v,
+        tau=out.tau,
+        u=out.u,
+        q_d=q_d,
+        v_d=v_d,
+        metrics=out.metrics.result(out.diverged),
         joint_names=group[0].joint_names,
         metadata=metas,
     )

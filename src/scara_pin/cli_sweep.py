@@ -82,8 +82,11 @@ def _sweep(args: argparse.Namespace) -> int:
     )
     for col, label in (("max_error", "max |e| over joints"), ("steady_max_error", "max |e| for t ≥ 1 s")):
         v = table[col]
-        worst = int(np.argmax(v))
-        print(f"{label:<22} median {np.median(v):.3e}  worst {v[worst]:.3e} (row {table['row'][worst]})")
+        if np.isnan(v).all():  # an empty window is undefined, not 0
+            print(f"{label:<22} n/a: no rollout reaches t ≥ 1 s (duration {spec.duration:g} s)")
+            continue
+        worst = int(np.nanargmax(v))
+        print(f"{label:<22} median {np.nanmedian(v):.3e}  worst {v[worst]:.3e} (row {table['row'][worst]})")
     print(f"saturated: {int(table['saturated'].sum())} rows; diverged: {int(table['diverged'].sum())} rows")
     return 0
 

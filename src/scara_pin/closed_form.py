@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any, cast
 
 import numpy as np
@@ -21,6 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .arrays import as_joint_array
 from .exceptions import StateError, WorkspaceError
+from .friction import arm_side_coefficients, joint_friction
 from .parameters import THESIS_G0, ScaraParameters
 
 __all__ = [
@@ -267,6 +269,13 @@ def gravity(q: ArrayLike, params: ScaraParameters, *, printed: bool = False) -> 
     return np.stack([z, z, z + value], axis=-1)
 
 
+@lru_cache(maxsize=64)
+def _friction_coefficients(params: ScaraParameters, printed: bool) -> tuple[Array, Array]:
+    return arm_side_coefficients(
+        params.gear_ratio, params.viscous_friction, params.coulomb_friction, printed=printed
+    )
+
+
 def friction(v: ArrayLike, params: ScaraParameters, *, printed: bool = False) -> Array:
     """Joint friction f(q̇) in [N·m, N·m, N], ``(..., 3)`` (thesis eq. A.45).
 
@@ -275,12 +284,7 @@ def friction(v: ArrayLike, params: ScaraParameters, *, printed: bool = False) ->
     multiplied by N once, a velocity-proportional one twice). Printed:
     f_i = N_i² (f_v,i q̇_i + f_c,i sign(q̇_i)). sign(0) = 0: no dry friction at rest.
     """
-    va = as_joint_array(v, "v")
-    n = np.asarray(params.gear_ratio)
-    fv, fc = np.asarray(params.viscous_friction), np.asarray(params.coulomb_friction)
-    dry = n**2 * fc if printed else n * fc
-    out: Array = n**2 * fv * va + dry * np.sign(va)
-    return out
+    return joint_friction(as_joint_array(v, "v"), *_friction_coefficients(params, printed))
 
 
 def inverse_dynamics(
@@ -308,10 +312,7 @@ def inverse_dynamics(
     d22 = m2 * l2**2 / 3 + m3 * l2**2 + j2
     H = ((0.5 * m2 + m3) * k) * s2
     w1, w2, a1, a2 = va[..., 0], va[..., 1], aa[..., 0], aa[..., 1]
-    n = np.asarray(p.gear_ratio)
-    tau: Array = (n**2 * np.asarray(p.viscous_friction)) * va + (
-        n * np.asarray(p.coulomb_friction)
-    ) * np.sign(va)
+    tau = joint_friction(va, *_friction_coefficients(p, False))
     tau[..., 0] += d11 * a1 + d12 * a2 - H * (2.0 * w1 * w2 + w2 * w2)
     tau[..., 1] += d12 * a1 + d22 * a2 + H * (w1 * w1)
     tau[..., 2] += (m3 + j3) * aa[..., 2] + m3 * p.g0

@@ -176,6 +176,8 @@ def _check_backend(name: str) -> BatchDynamics:
 
 def _inverse_dynamics(model: Robot, backend: BatchDynamics, q: Array, v: Array, a: Array) -> Array:
     """Return the model's τ = RNEA(q, q̇, a) + f(q̇): Pinocchio for one robot, else ``backend``."""
+    if q.ndim < a.ndim:  # one robot with per-robot gains (1, 3): a batch of one
+        q, v = q[None], v[None]
     if q.ndim == 2 and backend == "closed-form":
         return closed_form.inverse_dynamics(q, v, a, model.params, check=False)
     return model.inverse_dynamics(q, v, a, check=False)

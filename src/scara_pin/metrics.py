@@ -8,19 +8,22 @@ ref. [4] (St. Joseph's 2005). It does not state units; for the revolute joints t
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .result import SimulationResult
 
 __all__ = [
     "REFERENCE_ERRORS",
     "STEADY_FROM",
+    "BatchMetrics",
     "JointMetrics",
+    "MetricAccumulator",
     "TrackingMetrics",
     "comparison_table",
     "metric_table",
@@ -37,10 +40,95 @@ REFERENCE_ERRORS: dict[str, tuple[float, float | None]] = {
 }
 """Published max position error and (where given) max velocity error, thesis ch. 4."""
 
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class BatchMetrics:
+    """Per-robot, per-joint tracking metrics over the control samples of a run.
+
+    Each is ``(B, n)`` in SI units (rad or m, rad/s or m/s, N·m or N).
+
+    ``steady_max_abs_position_error`` covers t ≥ ``steady_from``; it is NaN where that window
+    holds no sample (``steady_samples`` is then 0), never 0. ``diverged`` is ``(B,)``: robots
+    whose state ran away (only with ``on_divergence="mark"``); their error metrics are ``inf``.
+    """
+
+    max_abs_position_error: Array
+    rms_position_error: Array
+    steady_max_abs_position_error: Array
+    max_abs_velocity_error: Array
+    rms_velocity_error: Array
+    max_abs_torque: Array
+    diverged: NDArray[np.bool_]
+    steady_samples: NDArray[np.intp]
+
+
+class MetricAccumulator:
+    """The one definition of the tracking metrics, accumulated block by block.
+
+    :func:`~scara_pin.batch.simulate_batch` feeds it online (memory flat in the number of
+    steps); :func:`tracking_metrics` feeds it a whole recorded run in one block. Both give
+    :class:`BatchMetrics`.
+
+    Parameters
+    ----------
+    batch, joints : int
+        Number of robots B and joints n.
+    steady_from : float
+        Start of the steady window in [s].
+    """
+
+    def __init__(self, batch: int, joints: int, steady_from: float = STEADY_FROM) -> None:
+        self.steady_from = float(steady_from)
+        shape = (batch, joints)
+        self._e_max, self._e_sq, self._e_steady = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+        self._de_max, self._de_sq, self._tau_max = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+        self._count = 0
+        self._steady = 0
+
+    def update(self, t: Array, e: Array, de: Array, tau: Array) -> None:
+        """Add samples at times ``t`` ``(L,)``: errors e = q_d - q, ė and efforts, each ``(L, B, n)``."""
+        ae, ade = np.abs(e), np.abs(de)
+        np.maximum(self._e_max, ae.max(axis=0), out=self._e_max)
+        self._e_sq += (e * e).sum(axis=0)  # sequential over samples: the same bits for any B
+        np.maximum(self._de_max, ade.max(axis=0), out=self._de_max)
+        self._de_sq += (de * de).sum(axis=0)
+        np.maximum(self._tau_max, np.abs(tau).max(axis=0), out=self._tau_max)
+        steady = t >= self.steady_from
+        if steady.any():
+            np.maximum(self._e_steady, ae[steady].max(axis=0), out=self._e_steady)
+        self._count += t.size
+        self._steady += int(steady.sum())
+
+    def result(self, diverged: NDArray[np.bool_] | None = None) -> BatchMetrics:
+        """Return the metrics so far; robots flagged in ``diverged`` get ``inf`` errors."""
+        B = self._e_max.shape[0]
+        dead = np.zeros(B, dtype=bool) if diverged is None else np.asarray(diverged, dtype=bool)
+        n = max(self._count, 1)
+
+        def mark(x: Array) -> Array:
+            return np.where(dead[:, None], np.inf, x)
+
+        steady = self._e_steady if self._steady else np.full_like(self._e_steady, np.nan)
+        return BatchMetrics(
+            max_abs_position_error=mark(self._e_max),
+            rms_position_error=mark(np.sqrt(self._e_sq / n)),
+            steady_max_abs_position_error=mark(steady),
+            max_abs_velocity_error=mark(self._de_max),
+            rms_velocity_error=mark(np.sqrt(self._de_sq / n)),
+            max_abs_torque=self._tau_max.copy(),
+            diverged=dead,
+            steady_samples=np.full(B, self._steady, dtype=np.intp),
+        )
+
 
 @dataclass(frozen=True)
 class JointMetrics:
-    """Per-joint tracking metrics (SI units: rad or m, rad/s or m/s, N·m or N)."""
+    """Per-joint tracking metrics (SI units: rad or m, rad/s or m/s, N·m or N).
+
+    ``steady_max_abs_position_error`` is NaN when the run has no sample at t ≥ ``steady_from``.
+    """
 
     name: str
     max_abs_position_error: float
@@ -60,6 +148,47 @@ class TrackingMetrics:
     controller: str
     joints: tuple[JointMetrics, ...]
     steady_from: float = STEADY_FROM
+    steady_samples: int = 0
+
+    @classmethod
+    def from_batch(
+        cls,
+        metrics: BatchMetrics,
+        i: int,
+        *,
+        joint_names: Sequence[str],
+        effort_limit: ArrayLike,
+        scenario: str,
+        controller: str,
+        steady_from: float = STEADY_FROM,
+    ) -> TrackingMetrics:
+        """Row ``i`` of a :class:`BatchMetrics` (the same numbers, per joint)."""
+        lim = np.broadcast_to(np.asarray(effort_limit, dtype=np.float64), (len(joint_names),))
+        m = metrics
+        joints = tuple(
+            JointMetrics(
+                name=str(name),
+                max_abs_position_error=float(m.max_abs_position_error[i, j]),
+                rms_position_error=float(m.rms_position_error[i, j]),
+                max_abs_velocity_error=float(m.max_abs_velocity_error[i, j]),
+                rms_velocity_error=float(m.rms_velocity_error[i, j]),
+                steady_max_abs_position_error=float(m.steady_max_abs_position_error[i, j]),
+                max_abs_torque=float(m.max_abs_torque[i, j]),
+                effort_limit=float(lim[j]),
+            )
+            for j, name in enumerate(joint_names)
+        )
+        return cls(scenario, controller, joints, steady_from, int(m.steady_samples[i]))
+
+    @property
+    def steady_window_note(self) -> str | None:
+        """Why the steady metrics are NaN, or None when the window holds samples."""
+        if self.steady_samples:
+            return None
+        return (
+            f"no sample at t ≥ {self.steady_from:g} s (the run is shorter): the steady-window "
+            "metrics are undefined (NaN / null), not 0"
+        )
 
     @property
     def max_abs_position_error(self) -> float:
@@ -68,8 +197,8 @@ class TrackingMetrics:
 
     @property
     def steady_max_abs_position_error(self) -> float:
-        """Largest position error over joints for t ≥ ``steady_from``."""
-        return max(j.steady_max_abs_position_error for j in self.joints)
+        """Largest position error over joints for t ≥ ``steady_from`` (NaN: empty window)."""
+        return max(j.steady_max_abs_position_error for j in self.joints) if self.steady_samples else math.nan
 
     @property
     def within_effort_limits(self) -> bool:
@@ -86,14 +215,16 @@ class TrackingMetrics:
                 for j in self.joints
             ],
             "steady_from": self.steady_from,
+            "steady_samples": self.steady_samples,
             "steady_max_abs_position_error": [j.steady_max_abs_position_error for j in self.joints],
+            "steady_window_note": self.steady_window_note,
         }
 
 
 def tracking_metrics(
     result: SimulationResult, *, effort_limit: ArrayLike | None = None, steady_from: float = STEADY_FROM
 ) -> TrackingMetrics:
-    """Compute per-joint metrics of ``result``.
+    """Compute per-joint metrics of ``result`` (with :class:`MetricAccumulator`).
 
     Parameters
     ----------
@@ -104,30 +235,21 @@ def tracking_metrics(
     steady_from : float
         Start of the steady window in [s].
     """
-    e = result.q_d - result.q
-    de = result.v_d - result.v
-    steady = result.t >= steady_from
-    if effort_limit is None:
-        effort_limit = result.metadata.get("plant", {}).get("effort_limit", [np.inf] * 3)
-    lim = np.broadcast_to(np.asarray(effort_limit, dtype=np.float64), (3,))
-    joints = tuple(
-        JointMetrics(
-            name=name,
-            max_abs_position_error=float(np.abs(e[:, i]).max()),
-            rms_position_error=float(np.sqrt(np.mean(e[:, i] ** 2))),
-            max_abs_velocity_error=float(np.abs(de[:, i]).max()),
-            rms_velocity_error=float(np.sqrt(np.mean(de[:, i] ** 2))),
-            steady_max_abs_position_error=float(np.abs(e[steady, i]).max()) if steady.any() else float("nan"),
-            max_abs_torque=float(np.abs(result.tau[:, i]).max()),
-            effort_limit=float(lim[i]),
-        )
-        for i, name in enumerate(result.joint_names)
+    n = len(result.joint_names)
+    acc = MetricAccumulator(1, n, steady_from)
+    acc.update(
+        result.t, (result.q_d - result.q)[:, None], (result.v_d - result.v)[:, None], result.tau[:, None]
     )
+    if effort_limit is None:
+        effort_limit = result.metadata.get("plant", {}).get("effort_limit", [np.inf] * n)
     meta = result.metadata
-    return TrackingMetrics(
+    return TrackingMetrics.from_batch(
+        acc.result(),
+        0,
+        joint_names=result.joint_names,
+        effort_limit=effort_limit,
         scenario=str(meta.get("scenario", "?")),
         controller=str(meta.get("controller", {}).get("kind", "?")),
-        joints=joints,
         steady_from=steady_from,
     )
 

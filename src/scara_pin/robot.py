@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .arrays import as_joint_array
 from .exceptions import ParameterError, StateError
+from .friction import arm_side_coefficients, joint_friction
 from .parameters import ScaraParameters
 from .urdf_io import pinocchio_model, read_urdf
 
@@ -61,11 +62,9 @@ class Robot:
         self.joint_names: tuple[str, ...] = tuple(model.names[1:])
         self.threads = max(1, min(os.cpu_count() or 1, 8))
         self._pool: Any = None
-        n = np.asarray(params.gear_ratio)
-        self._viscous = n**2 * np.asarray(params.viscous_friction)  # N² f_v, arm side (A.45)
-        self._coulomb = n * np.asarray(params.coulomb_friction)  # N f_c, arm side (A.45 corrected)
-        self._viscous.setflags(write=False)
-        self._coulomb.setflags(write=False)
+        self._viscous, self._coulomb = arm_side_coefficients(
+            params.gear_ratio, params.viscous_friction, params.coulomb_friction
+        )
 
     def __repr__(self) -> str:
         src = str(self.urdf_path) if self.urdf_path is not None else "ScaraParameters"
@@ -145,8 +144,7 @@ class Robot:
         ``check=False`` skips input validation (for trusted float64 arrays in inner loops).
         """
         va = as_joint_array(v, "v", max_ndim=2) if check else cast(Array, v)
-        out: Array = self._viscous * va + self._coulomb * np.sign(va)
-        return out
+        return joint_friction(va, self._viscous, self._coulomb)
 
     def _parallel(self, fn: Any, arrays: list[Array]) -> Array:
         """Batched RNEA/ABA on ``self.threads`` threads (``pin.*InParallel``), else one call."""
@@ -176,8 +174,8 @@ class Robot:
         """
         if not check and np.ndim(q) == 1:  # the 1 kHz loop: no copy, the sum is a new array
             va = cast(Array, v)
-            tau: Array = pin.rnea(self.model, self.data, q, va, a) + (
-                self._viscous * va + self._coulomb * np.sign(va)
+            tau: Array = pin.rnea(self.model, self.data, q, va, a) + joint_friction(
+                va, self._viscous, self._coulomb
             )
             return tau
         arrays = self._checked((q, v, a), ("q", "v", "a")) if check else cast(list[Array], [q, v, a])

@@ -40,10 +40,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .batch import BatchMetrics
 from .control import FuzzyGains
 from .exceptions import MissingDependencyError, ParameterError
-from .metrics import STEADY_FROM, TrackingMetrics, tracking_metrics
+from .metrics import STEADY_FROM, BatchMetrics, TrackingMetrics
 from .parameters import ScaraParameters
 from .sweep_rollout import rollouts, stack_gains
 from .sweep_variables import BANDWIDTH_DEFAULTS
@@ -64,7 +63,8 @@ class TrackingCost:
     error_scale : tuple of 3 float
         s_j, the error that costs 1, in [rad, rad, m].
     steady_weight : float
-        w_s on the steady max error (t ≥ ``steady_from``).
+        w_s on the steady max error (t ≥ ``steady_from``); the term is left out of the cost of
+        runs that end before ``steady_from`` (an empty window has no steady error).
     torque_weight : float
         w_τ on the peak effort ratios r_j.
     headroom : float
@@ -98,7 +98,9 @@ class TrackingCost:
         """Return J_p of each rollout, ``(B,)``, from its metrics and effort limits ``(B, 3)``."""
         s = np.asarray(self.error_scale)
         r = metrics.max_abs_torque / np.asarray(effort_limit, dtype=np.float64)
-        track = (metrics.rms_position_error + self.steady_weight * metrics.steady_max_abs_position_error) / s
+        # a run shorter than steady_from has no steady window: the term is dropped, not read as 0 error
+        steady = np.where(metrics.steady_samples[:, None] > 0, metrics.steady_max_abs_position_error, 0.0)
+        track = (metrics.rms_position_error + self.steady_weight * steady) / s
         effort = self.torque_weight * r + self.limit_weight * np.maximum(0.0, r - self.headroom) ** 2
         J: Array = track.sum(axis=1) + effort.sum(axis=1) + self.saturation_cost * (r >= 1.0).sum(axis=1)
         return np.where(metrics.diverged, self.divergence_cost, J)
@@ -200,15 +202,25 @@ def evaluate_gains(
     variants = list(plants or [ScaraParameters()])
     traj = make_scenario(scenario) if isinstance(scenario, str) else scenario
     batch = rollouts(
-        variants, stack_gains([gains] * len(variants)), traj, duration, dt, model=model, record="full"
+        variants, stack_gains([gains] * len(variants)), traj, duration, dt, model=model, record="metrics"
     )
     limits = np.array([p.effort_limit for p in variants])
     J = cost(batch.metrics, limits)
+    controller = batch.metadata[0]["controller"]["kind"]
     return GainEvaluation(
         cost=float(cost.combine(J[None, :])[0]),
         costs=J,
         metrics=tuple(
-            tracking_metrics(batch.result(i), steady_from=STEADY_FROM) for i in range(len(variants))
+            TrackingMetrics.from_batch(
+                batch.metrics,
+                i,
+                joint_names=batch.joint_names,
+                effort_limit=limits[i],
+                scenario=traj.name,
+                controller=controller,
+                steady_from=STEADY_FROM,
+            )
+            for i in range(len(variants))
         ),
         saturated=np.any(batch.metrics.max_abs_torque >= limits, axis=1),
     )

@@ -1,0 +1,251 @@
+"""The simulated plant: B Pinocchio robots, their joint friction and its set-valued dry part.
+
+One definition of the plant's acceleration for every integrator and for the reference
+solver (:mod:`scara_pin.reference`). The equation of motion is thesis eq. (2.51),
+
+    (D(q) + N²J) q̈ + C(q, q̇) q̇ + F_v q̇ + φ + g(q) = τ,
+
+evaluated by Pinocchio's ABA, with friction from :func:`scara_pin.friction.joint_friction`.
+The dry part φ is set-valued at q̇_j = 0 (thesis eq. A.45 read as Coulomb's law): a slipping
+joint feels φ_j = F_c,j s_j (s_j = ±1 its direction of motion); a *stuck* joint (q̇_j = 0,
+q̈_j = 0) feels whatever holding force φ_j keeps it at rest, as long as |φ_j| ≤ F_c,j, and
+breaks free in the direction of sign(φ_j) when the holding force would exceed that level.
+The holding forces of the stuck set S solve (M⁻¹)_SS φ_S = a0_S, where a0 is the ABA
+acceleration with φ_S = 0 (``pinocchio.computeMinverse`` gives M⁻¹).
+
+Plants that share parameters are advanced by one ``pinocchio.abaInParallel`` call; its thread
+count adapts to the machine's load (:class:`ThreadChoice`).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Sequence
+from typing import Any, cast
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from .robot import WORLD, Robot
+
+__all__ = ["MIN_PARALLEL", "Plant", "ThreadChoice"]
+
+Array = NDArray[np.float64]
+Rows = NDArray[np.intp]
+
+MIN_PARALLEL = 8
+"""Smallest group of identical plants advanced by one ``abaInParallel`` call (measured: a
+pool call costs more than a few plain ``pinocchio.aba`` calls)."""
+
+
+class ThreadChoice:
+    """Thread count of one ``abaInParallel`` call site, chosen by measuring, not by guessing.
+
+    On a shared machine OpenMP threads that wait for each other at every call lose a scheduler
+    slice whenever another process holds a core (measured on 2 cores: 2 threads take 5× to
+    70× longer than idle beside one CPU-bound process, 1 thread is unaffected). Each candidate
+    count is timed per sample; the fastest is used, and every ``explore`` calls the others are
+    tried once again, so the choice follows the load as it changes.
+
+    Parameters
+    ----------
+    max_threads : int
+        Largest thread count tried (default: the number of CPUs, at most 8).
+    explore : int
+        Calls between two re-measurements of the candidates.
+    """
+
+    def __init__(self, max_threads: int | None = None, explore: int = 64) -> None:
+        top = max(1, min(max_threads or os.cpu_count() or 1, 8))
+        self.candidates = sorted({1, top})
+        self.explore = explore
+        self._cost = dict.fromkeys(self.candidates, 0.0)  # EMA of seconds per sample
+        self._calls = 0
+        self.current = top
+
+    def pick(self) -> int:
+        """Thread count for the next call."""
+        k = self._calls
+        self._calls += 1
+        if k < 2 * len(self.candidates):  # warm-up: measure each candidate twice
+            return self.candidates[k % len(self.candidates)]
+        if k % self.explore == 0:
+            others = [c for c in self.candidates if c != self.current]
+            return others[(k // self.explore) % len(others)] if others else self.current
+        return self.current
+
+    def record(self, threads: int, seconds: float, samples: int) -> None:
+        """Record the duration of a call with ``threads`` threads over ``samples`` samples."""
+        per = seconds / max(samples, 1)
+        old = self._cost[threads]
+        self._cost[threads] = per if old == 0.0 else 0.7 * old + 0.3 * per
+        measured = {c: s for c, s in self._cost.items() if s > 0.0}
+        self.current = min(measured, key=measured.__getitem__)
+
+
+class _Group:
+    """Identical plants advanced by one parallel call (rows of the batch)."""
+
+    def __init__(self, robot: Robot, rows: Rows, threads: ThreadChoice) -> None:
+        self.robot = robot
+        self.rows = rows
+        self.contiguous = bool(rows.size and np.all(np.diff(rows) == 1))
+        self.index: slice | Rows = slice(int(rows[0]), int(rows[-1]) + 1) if self.contiguous else rows
+        self.threads = threads
+        self.pool = pin.ModelPool(robot.model, max(threads.candidates))
+        self.out = np.empty((rows.size, robot.model.nv))
+
+
+class Plant:
+    """B simulated robots with set-valued dry friction (see the module docstring).
+
+    Parameters
+    ----------
+    robots : sequence of Robot
+        One plant per row of the batch; robots with equal parameters share one parallel call.
+    max_threads : int, optional
+        Largest thread count of ``abaInParallel`` (default: the smallest ``Robot.threads`` of
+        the robots, the CPU count unless set lower, e.g. 1 per sweep worker).
+
+    Attributes
+    ----------
+    viscous, coulomb : ndarray, shape (B, n)
+        Arm-side friction coefficients F_v [N·m·s/rad, N·s/m] and F_c [N·m, N].
+    effort_limit, velocity_limit : ndarray, shape (B, n)
+        Joint limits from the URDFs [N·m, N] and [rad/s, m/s].
+    """
+
+    def __init__(self, robots: Sequence[Robot], *, max_threads: int | None = None) -> None:
+        self.robots = list(robots)
+        self.batch = len(self.robots)
+        self.nv = int(self.robots[0].model.nv)
+        self.viscous = np.stack([r.friction_coefficients[0] for r in self.robots])
+        self.coulomb = np.stack([r.friction_coefficients[1] for r in self.robots])
+        self.effort_limit = np.stack([r.effort_limit for r in self.robots])
+        self.velocity_limit = np.stack([r.velocity_limit for r in self.robots])
+        self.threads = ThreadChoice(max_threads or min(r.threads for r in self.robots))
+        by_params: dict[Any, list[int]] = {}
+        for i, r in enumerate(self.robots):
+            by_params.setdefault(r.params, []).append(i)
+        self._singles: list[int] = []
+        self._groups: list[_Group] = []
+        for rows in by_params.values():
+            if len(rows) < MIN_PARALLEL:
+                self._singles += rows
+            else:
+                self._groups.append(
+                    _Group(self.robots[rows[0]], np.asarray(rows, dtype=np.intp), self.threads)
+                )
+        self._single_robot = self.robots[0] if self.batch == 1 else None
+
+    def aba(self, q: Array, v: Array, tau: Array, rows: Rows | None = None) -> Array:
+        """ABA accelerations [rad/s², m/s²] of all rows, or of ``rows`` (``q`` etc. then hold those rows)."""
+        if self._single_robot is not None:
+            r = self._single_robot
+            return cast(Array, pin.aba(r.model, r.data, q[0], v[0], tau[0], WORLD)[None])
+        out = np.empty_like(q)
+        if rows is not None:
+            for k, i in enumerate(rows.tolist()):
+                r = self.robots[i]
+                out[k] = pin.aba(r.model, r.data, q[k], v[k], tau[k], WORLD)
+            return out
+        for i in self._singles:
+            r = self.robots[i]
+            out[i] = pin.aba(r.model, r.data, q[i], v[i], tau[i], WORLD)
+        for g in self._groups:
+            qg, vg, tg = (np.ascontiguousarray(x[g.index]).T for x in (q, v, tau))
+            n = g.threads.pick()
+            t0 = time.perf_counter()
+            # a C-ordered (R, n) array is a column-major (n, R) matrix: Eigen reads its transpose in place
+            pin.abaInParallel(n, g.pool, qg, vg, tg, g.out.T)
+            g.threads.record(n, time.perf_counter() - t0, g.rows.size)
+            out[g.index] = g.out
+        return out
+
+    def _minv(self, i: int, q: Array) -> Array:
+        r = self.robots[i]
+        Mi = np.array(pin.computeMinverse(r.model, r.data, q))
+        return cast(Array, np.triu(Mi) + np.triu(Mi, 1).T)
+
+    def dry_adjusted(self, tau: Array, direction: Array, rows: Rows | None = None) -> Array:
+        """τ - F_c s: the applied efforts less the dry friction of the slip directions s.
+
+        The plant evaluates the friction law f = F_v q̇ + F_c s of
+        :func:`~scara_pin.friction.joint_friction` (with the slip directions s) in two parts,
+        always in the same order so that every path gives the same bits: this one, constant
+        while the friction modes and τ are, and F_v q̇ at each evaluation (:meth:`acceleration`).
+        ``tests/test_stepping.py`` checks the split against :func:`~scara_pin.friction.joint_friction`.
+        """
+        coulomb = self.coulomb if rows is None else self.coulomb[rows]
+        return tau - coulomb * direction
+
+    def acceleration(
+        self, q: Array, v: Array, tau_dry: Array, stuck: NDArray[np.bool_] | None, rows: Rows | None = None
+    ) -> tuple[Array, Array | None]:
+        """Accelerations and holding forces under the current friction modes.
+
+        Parameters
+        ----------
+        q, v : ndarray, shape (R, n)
+            States of the rows [rad, m; rad/s, m/s].
+        tau_dry : ndarray, shape (R, n)
+            τ - F_c s (:meth:`dry_adjusted`) [N·m, N], s = 0 at stuck joints.
+        stuck : ndarray of bool, shape (R, n), or None
+            Joints held at rest by dry friction (their q̇_j must be 0); None: none is.
+        rows : ndarray of int, optional
+            Batch rows the arrays belong to (default: all rows, in order).
+
+        Returns
+        -------
+        a : ndarray, shape (R, n)
+            q̈, exactly 0 at stuck joints.
+        hold : ndarray, shape (R, n), or None
+            Holding forces φ_j of stuck joints [N·m, N] (0 elsewhere); None without stuck joints.
+        """
+        viscous = self.viscous if rows is None else self.viscous[rows]
+        a = self.aba(q, v, tau_dry - viscous * v, rows)
+        if stuck is None:
+            return a, None
+        hold = np.zeros_like(a)
+        for k in np.flatnonzero(stuck.any(axis=1)).tolist():
+            i = k if rows is None else int(rows[k])
+            S = stuck[k]
+            Minv = self._minv(i, q[k])
+            phi = np.linalg.solve(Minv[np.ix_(S, S)], a[k, S])
+            a[k] -= Minv[:, S] @ phi
+            a[k, S] = 0.0
+            hold[k, S] = phi
+        return a, hold
+
+    def settle(
+        self,
+        q: Array,
+        v: Array,
+        tau: Array,
+        direction: Array,
+        stuck: NDArray[np.bool_],
+        rows: Rows | None = None,
+    ) -> tuple[Array, Array]:
+        """Release stuck joints whose holding force exceeds F_c; return q̈ and τ - F_c s.
+
+        ``direction`` and ``stuck`` are updated in place: a released joint slips in the
+        direction of its holding force (the direction it is pushed). One joint per row is
+        released at a time (the largest excess first) and the holding forces recomputed, so
+        that the released joint's motion is taken into account for the others.
+        """
+        coulomb = self.coulomb if rows is None else self.coulomb[rows]
+        while True:
+            tau_dry = self.dry_adjusted(tau, direction, rows)
+            a, hold = self.acceleration(q, v, tau_dry, stuck, rows)
+            if hold is None or not stuck.any():
+                return a, tau_dry
+            excess = np.where(stuck, np.abs(hold) - coulomb, 0.0)
+            over = excess > 0.0
+            if not over.any():
+                return a, tau_dry
+            for k in np.flatnonzero(over.any(axis=1)).tolist():
+                j = int(np.argmax(excess[k]))
+                stuck[k, j] = False
+                direction[k, j] = 1.0 if hold[k, j] > 0 else -1.0

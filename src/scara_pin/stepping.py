@@ -1,0 +1,423 @@
+"""The one stepping engine: one robot is a batch of one.
+
+:func:`~scara_pin.simulation.simulate` and :func:`~scara_pin.batch.simulate_batch` both run
+:func:`run_loop`.
+
+Every control period T the controller reads the (optionally noisy) state of all B robots and
+returns efforts, saturated at the plant's limits and held until the next sample (zero-order
+hold). Between two samples the plant (:class:`~scara_pin.plant.Plant`) is integrated in
+substeps of length ``dt`` (T a whole multiple of ``dt``) by
+
+- ``"euler"``: semi-implicit Euler, q̇ ← q̇ + q̈ h, q ← q + q̇ h (one ABA per substep, order 1);
+- ``"rk4"``: the classical Runge-Kutta scheme (four ABA per substep, order 4),
+
+with the dry-friction discontinuity handled as an event, not stepped over: inside a substep
+each slipping joint keeps its friction direction; when a joint's velocity reaches zero the
+substep is cut at that instant (located by the Illinois variant of regula falsi on the
+integrator's own solution, exact in one iteration for Euler), the joint is stopped
+(q̇_j = 0), and the set-valued friction law decides whether it sticks or slips on in the other
+direction (:meth:`~scara_pin.plant.Plant.settle`). A stuck joint is re-examined at every
+substep start and breaks free as soon as its holding force exceeds F_c. Without this, a
+sign(q̇) plant chatters at every velocity reversal and fixed-step schemes converge to the
+physical stick-slip solution only slowly; with it, metrics converge as ``dt`` shrinks to the
+reference of :mod:`scara_pin.reference` (tight adaptive integration, the same events).
+
+States are recorded, and metrics accumulated, at the control samples t = kT.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .control import Controller
+from .exceptions import ParameterError, SimulationDivergedError
+from .metrics import MetricAccumulator
+from .plant import Plant, Rows
+from .trajectory import Trajectory
+
+__all__ = ["INTEGRATORS", "RUNAWAY_SPEED_FACTOR", "Integrator", "LoopOutput", "control_samples", "run_loop"]
+
+Array = NDArray[np.float64]
+Integrator = Literal["euler", "midpoint", "rk4"]
+INTEGRATORS: tuple[str, ...] = ("euler", "midpoint", "rk4")
+
+RUNAWAY_SPEED_FACTOR = 50.0
+"""A joint faster than this multiple of its speed limit counts as diverged."""
+
+MAX_EVENTS = 32
+"""Friction events one robot may have inside one substep before the engine gives up locating
+them and stops the offending joints where they are (a guard against Zeno sequences)."""
+
+_NOISE_BLOCK = 256
+"""Control samples of sensor noise drawn per robot at a time (each robot has its own stream)."""
+
+
+def control_samples(duration: float, dt: float, period: float) -> tuple[int, int]:
+    """Return the number of control periods K in ``duration`` and of substeps per period.
+
+    Raises
+    ------
+    ParameterError
+        If ``duration`` or ``dt`` is not positive and finite, or ``duration`` is not a whole
+        multiple of the period, or the period not a whole multiple of ``dt``.
+    """
+    if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0.0):
+        raise ParameterError(f"duration must be a positive number of seconds, got {duration!r}")
+    if not (isinstance(dt, int | float) and math.isfinite(dt) and dt > 0.0):
+        raise ParameterError(f"dt must be a positive number of seconds, got {dt!r}")
+    hold = round(period / dt)
+    if hold < 1 or abs(hold * dt - period) > 1e-9 * period:
+        raise ParameterError(
+            f"the controller period {period} s must be a whole multiple of dt = {dt} s "
+            f"(e.g. dt = {period} or {period / 2:g})"
+        )
+    k = round(duration / period)
+    if k < 1 or abs(k * period - duration) > 1e-9 * duration:
+        raise ParameterError(
+            f"duration {duration} s must be a whole multiple of the controller period {period} s"
+        )
+    return k, hold
+
+
+@dataclass
+class LoopOutput:
+    """What :func:`run_loop` produced (time-major records per robot, SI units)."""
+
+    t: Array
+    q: Array | None
+    v: Array | None
+    tau: Array | None
+    u: Array | None
+    kept: NDArray[np.intp]
+    metrics: MetricAccumulator
+    diverged: NDArray[np.bool_]
+    stats: dict[str, int] = field(default_factory=dict)
+
+
+Accel = Callable[[Array, Array], Array]
+
+
+def _scheme_step(
+    scheme: str, f: Accel, q: Array, v: Array, a0: Array, h: Array | float
+) -> tuple[Array, Array]:
+    """One step of length ``h`` (a float or ``(R, 1)``) of q̈ = f(q, q̇) from (q, q̇), f(q, q̇) = a0."""
+    if scheme == "midpoint":
+        half = 0.5 * h
+        vm = v + half * a0
+        return q + h * vm, v + h * f(q + half * v, vm)
+    if scheme == "euler":
+        v1 = v + a0 * h
+        return q + v1 * h, v1
+    half = 0.5 * h
+    v2 = v + half * a0
+    k2 = f(q + half * v, v2)
+    v3 = v + half * k2
+    k3 = f(q + half * v2, v3)
+    v4 = v + h * k3
+    k4 = f(q + h * v3, v4)
+    sixth = h / 6.0
+    return q + sixth * (v + 2.0 * (v2 + v3) + v4), v + sixth * (a0 + 2.0 * (k2 + k3) + k4)
+
+
+class _State:
+    """Positions, velocities and friction modes of B robots, advanced in place."""
+
+    def __init__(self, plant: Plant, q: Array, v: Array, integrator: Integrator) -> None:
+        self.plant = plant
+        self.q, self.v = q, v
+        self.stuck = v == 0.0
+        self.direction = np.where(self.stuck, 0.0, np.sign(v))
+        self.tau = np.zeros_like(q)
+        self.scheme = integrator
+        self.events = 0
+        self.forced = 0
+        self.modes_changed()
+
+    def modes_changed(self) -> None:
+        """Refresh what the smooth path caches after τ or a friction mode changed."""
+        self.any_stuck = bool(self.stuck.any())
+        self.tau_dry = self.plant.dry_adjusted(self.tau, self.direction)
+
+    def _modes(self, rows: Rows | None, tau_dry: Array, st: NDArray[np.bool_] | None) -> Accel:
+        acceleration = self.plant.acceleration
+        return lambda q, v: acceleration(q, v, tau_dry, st, rows)[0]
+
+    def substep(self, h: float) -> None:
+        """Advance every robot by ``h`` seconds under the held efforts ``self.tau``."""
+        q, v, d = self.q, self.v, self.direction
+        if not self.any_stuck:  # every joint slipping: the smooth path, no mode bookkeeping
+            f = self._modes(None, self.tau_dry, None)
+            q1, v1 = _scheme_step(self.scheme, f, q, v, f(q, v), h)
+            g = d * v1
+            if g.min() > 0.0:
+                q[...], v[...] = q1, v1
+                return
+        else:
+            st = self.stuck
+            a0, tau_dry = self.plant.settle(q, v, self.tau, d, st)
+            q1, v1 = _scheme_step(self.scheme, self._modes(None, tau_dry, st), q, v, a0, h)
+            g = np.where(d != 0.0, d * v1, 1.0)
+        hit = (g <= 0.0).any(axis=1)
+        free_rows = ~hit
+        q[free_rows], v[free_rows] = q1[free_rows], v1[free_rows]
+        if hit.any():
+            self._events(np.flatnonzero(hit), h)
+        self.modes_changed()
+
+    def _events(self, rows: Rows, h: float) -> None:
+        """Integrate ``rows`` over ``h`` through the zero crossings of their joint velocities."""
+        plant = self.plant
+        rem = np.full(rows.size, h)
+        for _ in range(MAX_EVENTS):
+            q, v, d, st, tau = (
+                self.q[rows],
+                self.v[rows],
+                self.direction[rows],
+                self.stuck[rows],
+                self.tau[rows],
+            )
+            a0, tau_dry = plant.settle(q, v, tau, d, st, rows)
+            q1, v1 = _scheme_step(self.scheme, self._modes(rows, tau_dry, st), q, v, a0, rem[:, None])
+            g0, g1 = d * v, d * v1
+            slipping = d != 0.0
+            crossing = slipping & (g0 > 0.0) & (g1 <= 0.0)
+            wrong_way = slipping & (g0 == 0.0) & (g1 < 0.0)  # pushed back at once after breaking free
+            done = ~(crossing.any(axis=1) | wrong_way.any(axis=1))
+            self.q[rows[done]], self.v[rows[done]] = q1[done], v1[done]
+            stop = wrong_way & ~done[:, None]
+            if stop.any():  # stop them where they are and let the friction law decide again
+                d[stop], st[stop], v[stop] = 0.0, True, 0.0
+            cut = ~done & ~stop.any(axis=1)
+            if cut.any():
+                theta, qc, vc = self._locate(
+                    q[cut],
+                    v[cut],
+                    self._modes(rows[cut], tau_dry[cut], st[cut]),
+                    a0[cut],
+                    rem[cut],
+                    d[cut],
+                    crossing[cut],
+                )
+                scale = np.abs(v[cut]).max(axis=1, keepdims=True)
+                halted = crossing[cut] & (d[cut] * vc <= 1e-12 * scale)
+                vc[halted] = 0.0
+                dc, sc = d[cut], st[cut]
+                dc[halted], sc[halted] = 0.0, True
+                q[cut], v[cut], d[cut], st[cut] = qc, vc, dc, sc
+                rem[cut] *= 1.0 - theta
+                self.events += int(cut.sum())
+            keep = ~done
+            self.q[rows[keep]], self.v[rows[keep]] = q[keep], v[keep]
+            self.direction[rows], self.stuck[rows] = d, st
+            left = keep & (rem > 1e-12 * h)
+            rows, rem = rows[left], rem[left]
+            if rows.size == 0:
+                return
+        # Zeno guard: stop the joints still crossing and finish the substep with them stuck
+        self.forced += int(rows.size)
+        q, v, d, st, tau = self.q[rows], self.v[rows], self.direction[rows], self.stuck[rows], self.tau[rows]
+        st |= d * v <= 0.0
+        d[st], v[st] = 0.0, 0.0
+        f = self._modes(rows, plant.dry_adjusted(tau, d, rows), st)
+        self.q[rows], self.v[rows] = _scheme_step(self.scheme, f, q, v, f(q, v), rem[:, None])
+        self.direction[rows], self.stuck[rows] = d, st
+
+    def _locate(
+        self, q: Array, v: Array, f: Accel, a0: Array, rem: Array, d: Array, crossing: NDArray[np.bool_]
+    ) -> tuple[Array, Array, Array]:
+        """Earliest θ in (0, 1] at which a crossing joint's velocity reaches 0, per row.
+
+        The Illinois variant of regula falsi on G(θ) = min_j s_j q̇_j(θ h) over the crossing
+        joints (G(0) > 0 ≥ G(1)), evaluated with the integrator itself; exact after one
+        iteration for Euler, a few for the other schemes. Returns θ and the state there
+        (with G ≤ 0, i.e. at or just past the crossing, |q̇_j| ≤ 1e-13 |q̇|).
+        """
+        R = q.shape[0]
+
+        def g(theta: Array) -> tuple[Array, Array, Array]:
+            qt, vt = _scheme_step(self.scheme, f, q, v, a0, (theta * rem)[:, None])
+            return np.where(crossing, d * vt, np.inf).min(axis=1), qt, vt
+
+        lo, hi = np.zeros(R), np.ones(R)
+        glo = np.where(crossing, d * v, np.inf).min(axis=1)
+        ghi, qh, vh = g(hi)
+        true_hi = ghi.copy()
+        tol = 1e-13 * np.abs(v).max(axis=1)
+        side = np.zeros(R)
+        for _ in range(60):
+            active = (true_hi < -tol) & (hi - lo > 1e-15)
+            if not active.any():
+                break
+            theta = np.where(active, np.clip(hi - ghi * (hi - lo) / (ghi - glo), lo, hi), hi)
+            gt, qt, vt = g(theta)
+            below = active & (gt <= tol)
+            above = active & ~below
+            # keep G(lo) > 0 >= G(hi); halve the value of an end kept twice in a row (Illinois)
+            qh[below], vh[below] = qt[below], vt[below]
+            ghi = np.where(below, gt, np.where(above & (side > 0), 0.5 * ghi, ghi))
+            glo = np.where(above, gt, np.where(below & (side < 0), 0.5 * glo, glo))
+            true_hi = np.where(below, gt, true_hi)
+            hi, lo = np.where(below, theta, hi), np.where(above, theta, lo)
+            side = np.where(below, -1.0, np.where(above, 1.0, side))
+        return hi, qh, vh
+
+
+def run_loop(
+    plant: Plant,
+    controller: Controller,
+    trajectory: Trajectory,
+    duration: float,
+    dt: float,
+    *,
+    q0: Array,
+    v0: Array,
+    noise: tuple[Array, Array] | None,
+    seed: int,
+    integrator: Integrator,
+    stride: int,
+    on_divergence: Literal["raise", "mark"],
+    steady_from: float,
+) -> LoopOutput:
+    """Run B closed loops in lockstep (see the module docstring).
+
+    Parameters
+    ----------
+    plant : Plant
+        The B simulated robots.
+    controller : Controller
+        Called once per control period with ``(B, n)`` arrays (``(n,)`` when B = 1).
+    trajectory : Trajectory
+        Desired motion, evaluated at the control samples.
+    duration, dt : float
+        Simulated time and integration substep in [s].
+    q0, v0 : ndarray, shape (B, n)
+        Initial state [rad, m; rad/s, m/s].
+    noise : (ndarray, ndarray) or None
+        Standard deviations of the position and velocity sensor noise, shape (n,) each.
+    seed : int
+        Robot i draws its noise from ``SeedSequence(seed, spawn_key=(i,))``: its stream does not
+        depend on the batch it runs in.
+    integrator : {"euler", "rk4"}
+        Substep scheme.
+    stride : int
+        Record every ``stride``-th control sample (0: metrics only).
+    on_divergence : {"raise", "mark"}
+        Raise :class:`SimulationDivergedError`, or freeze the diverged robot and flag it.
+    steady_from : float
+        Start of the steady metrics window in [s].
+    """
+    if integrator not in INTEGRATORS:
+        raise ParameterError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+    K, hold = control_samples(duration, dt, controller.period)
+    B, n = q0.shape
+    T = controller.period
+    t = np.arange(K + 1, dtype=np.float64) * T
+    q_d, v_d, a_d = trajectory(t)
+    state = _State(plant, q0.copy(), v0.copy(), integrator)
+    q, v = state.q, state.v
+    limit = plant.effort_limit
+    neg_limit = -limit
+    vmax = RUNAWAY_SPEED_FACTOR * plant.velocity_limit
+    trip = float(vmax.min())
+    alive = np.ones(B, dtype=bool)
+    any_dead = False
+    frozen = q0.copy()  # where diverged robots are held (their last finite state)
+
+    kept = np.arange(0, K + 1, stride) if stride else np.arange(0)
+    rec = {k: np.empty((B, kept.size, n)) for k in ("q", "v", "tau", "u")} if stride else {}
+    L = min(K + 1, 512)
+    buf_q, buf_v, buf_tau = (np.empty((L, B, n)) for _ in range(3))
+    buf_u = np.empty((L, B, n)) if stride else None
+    acc = MetricAccumulator(B, n, steady_from)
+
+    rngs = (
+        [np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(i,))) for i in range(B)]
+        if noise
+        else []
+    )
+    noise_buf = np.empty((0, B, 2, n))
+
+    single = B == 1
+    compute = controller.compute
+    controller.reset(None if single else B)
+    qd_rows, vd_rows, ad_rows = list(q_d), list(v_d), list(a_d)
+    q_row, v_row = q[0], v[0]  # views: the state is updated in place
+    tau = state.tau
+    for k in range(K + 1):
+        if noise is not None:
+            j = k % _NOISE_BLOCK
+            if j == 0:
+                m = min(_NOISE_BLOCK, K + 1 - k)
+                noise_buf = np.stack([r.standard_normal((m, 2, n)) for r in rngs], axis=1)
+                noise_buf *= np.stack(noise)
+            qm, vm = q + noise_buf[j, :, 0], v + noise_buf[j, :, 1]
+            tau_cmd, u = compute(
+                qm[0] if single else qm, vm[0] if single else vm, qd_rows[k], vd_rows[k], ad_rows[k]
+            )
+        elif single:
+            tau_cmd, u = compute(q_row, v_row, qd_rows[k], vd_rows[k], ad_rows[k])
+        else:
+            tau_cmd, u = compute(q, v, qd_rows[k], vd_rows[k], ad_rows[k])
+        np.minimum(np.maximum(tau_cmd, neg_limit), limit, out=tau)
+        if any_dead:
+            tau[~alive] = 0.0
+        state.modes_changed()
+        s = k % L
+        buf_q[s], buf_v[s], buf_tau[s] = q, v, tau
+        if buf_u is not None:
+            buf_u[s] = u
+        if s == L - 1 or k == K:
+            k0 = k - s
+            acc.update(
+                t[k0 : k + 1],
+                q_d[k0 : k + 1, None] - buf_q[: s + 1],
+                v_d[k0 : k + 1, None] - buf_v[: s + 1],
+                buf_tau[: s + 1],
+            )
+            if stride:
+                sel = np.arange(k0 + (-k0) % stride, k + 1, stride)
+                if sel.size:
+                    j0 = sel[0] // stride
+                    for name, buf in (("q", buf_q), ("v", buf_v), ("tau", buf_tau), ("u", buf_u)):
+                        assert buf is not None
+                        rec[name][:, j0 : j0 + sel.size] = buf[sel - k0].transpose(1, 0, 2)
+        if k == K:
+            break
+        for _ in range(hold):
+            state.substep(dt)
+        if any_dead:
+            q[~alive], v[~alive] = frozen[~alive], 0.0
+        if not np.abs(v).max() < trip:  # cheap and NaN-safe; the per-robot test only when it trips
+            bad = alive & ~(np.all(np.abs(v) < vmax, axis=1) & np.all(np.isfinite(q), axis=1))
+            if bad.any():
+                i = int(np.argmax(bad))
+                if on_divergence == "raise":
+                    who = "the robot" if single else f"robot {i} of the batch"
+                    raise SimulationDivergedError(
+                        f"{who} diverged at t = {t[k + 1]:.4g} s: q = {q[i].tolist()}, q̇ = {v[i].tolist()} "
+                        f"(speed limit × {RUNAWAY_SPEED_FACTOR:g} = {vmax[i].tolist()}); check that the "
+                        "load is within the effort limits and the controller's model, or lower the gains"
+                        + ("" if single else "; pass on_divergence='mark' to keep the others")
+                    )
+                alive &= ~bad
+                any_dead = True
+                frozen[bad] = np.nan_to_num(q[bad], posinf=0.0, neginf=0.0)
+                q[bad], v[bad] = frozen[bad], 0.0
+                state.direction[bad], state.stuck[bad] = 0.0, True
+    return LoopOutput(
+        t=t[kept],
+        q=rec.get("q"),
+        v=rec.get("v"),
+        tau=rec.get("tau"),
+        u=rec.get("u"),
+        kept=kept,
+        metrics=acc,
+        diverged=~alive,
+        stats={"friction_events": state.events, "zeno_guards": state.forced},
+    )

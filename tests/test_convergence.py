@@ -1,0 +1,45 @@
+"""The engine's numbers converge: the order of each scheme, and the default against a tight reference."""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+import numpy as np
+import pytest
+
+from scara_pin import Robot, ScaraParameters, load_robot
+from scara_pin.control import CONTROLLERS, FuzzyComputedTorque, make_controller
+from scara_pin.metrics import tracking_metrics
+from scara_pin.reference import agreement, simulate_reference
+from scara_pin.simulation import simulate
+from scara_pin.trajectory import ThesisTrajectory
+
+
+@pytest.mark.parametrize(("integrator", "order"), [("euler", 1), ("midpoint", 2), ("rk4", 4)])
+def test_convergence_order_on_a_smooth_plant(integrator: str, order: int) -> None:
+    """No dry friction (a smooth ODE): halving dt divides the change of the solution by 2^order."""
+    smooth = load_robot(params=ScaraParameters(coulomb_friction=(0.0, 0.0, 0.0)))
+    ctrl = FuzzyComputedTorque(smooth, period=8e-3)
+    runs = [
+        simulate(smooth, ctrl, ThesisTrajectory(), 1.0, dt=dt, integrator=integrator).q  # type: ignore[arg-type]
+        for dt in (8e-3, 4e-3, 2e-3, 1e-3)
+    ]
+    changes = [np.abs(a - b).max() for a, b in pairwise(runs)]
+    observed = [np.log2(a / b) for a, b in pairwise(changes)]
+    assert observed == pytest.approx([order, order], abs=0.15), observed
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", CONTROLLERS)
+def test_default_engine_agrees_with_the_reference(robot: Robot, name: str) -> None:
+    """Thesis scenario, 10 s, real plant (set-valued dry friction): the default settings are
+    within 2 % (or 1e-7 absolute) of SciPy's DOP853 at rtol 1e-10 on max |e| and steady max |e|
+    of every joint."""
+    plant = load_robot()
+    ref = tracking_metrics(simulate_reference(plant, make_controller(name, robot), ThesisTrajectory(), 10.0))
+    run = tracking_metrics(simulate(plant, make_controller(name, robot), ThesisTrajectory(), 10.0))
+    checks = agreement(run, ref)
+    assert len(checks) == 6
+    bad = [c for c in checks if not c.converged]
+    assert not bad, bad
+    assert ref.joints[1].steady_max_abs_position_error > 1e-4  # the stick-slip floor is really there

@@ -1,0 +1,174 @@
+"""The stepping engine: one robot = a batch of one, friction events, metrics windows, threads."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from scara_pin import Robot, ScaraParameters, load_robot
+from scara_pin.batch import simulate_batch
+from scara_pin.control import PID, ComputedTorquePD, Controller, FuzzyComputedTorque, FuzzyPD
+from scara_pin.friction import joint_friction
+from scara_pin.metrics import tracking_metrics
+from scara_pin.plant import Plant, ThreadChoice
+from scara_pin.robot import WORLD
+from scara_pin.simulation import simulate
+from scara_pin.stepping import INTEGRATORS
+from scara_pin.trajectory import ThesisTrajectory
+
+
+class ConstantEffort(Controller):
+    """τ fixed (open loop), to drive the plant with a known effort."""
+
+    def __init__(self, tau: tuple[float, float, float], period: float = 1e-3) -> None:
+        self.tau = np.asarray(tau, dtype=np.float64)
+        self.period = period
+
+    def compute(self, q, v, q_d, v_d, a_d):  # type: ignore[no-untyped-def]
+        tau = np.broadcast_to(self.tau, np.shape(q)).copy()
+        return tau, np.zeros_like(tau)
+
+    def describe(self) -> dict[str, object]:
+        return {"kind": "constant", "tau": self.tau.tolist()}
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+def test_batch_rows_equal_single_runs(robot: Robot, integrator: str) -> None:
+    """Distinct plants, per-row start states, the parallel group path: each row = its own run."""
+    p = robot.params
+    heavy = load_robot(params=p.with_payload(1.0))
+    plants = [robot] * 8 + [heavy, load_robot(params=p.with_mass_error(0.2))]  # 8: one abaInParallel group
+    rng = np.random.default_rng(7)
+    q0 = ThesisTrajectory()(np.zeros(1))[0][0] + rng.uniform(-0.01, 0.01, (10, 3))
+    ctrl = FuzzyComputedTorque(robot, batch_dynamics="pinocchio")
+    batch = simulate_batch(plants, ctrl, ThesisTrajectory(), 1.6, q0=q0, integrator=integrator)  # type: ignore[arg-type]
+    assert batch.q is not None and batch.v is not None
+    assert batch.metadata[0]["engine"]["friction_events"] > 0
+    for i in (0, 5, 8, 9):
+        one = simulate(plants[i], ctrl, ThesisTrajectory(), 1.6, q0=q0[i], integrator=integrator)  # type: ignore[arg-type]
+        np.testing.assert_allclose(batch.q[i], one.q, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(batch.v[i], one.v, rtol=0, atol=1e-12)
+        expected = [j.max_abs_position_error for j in tracking_metrics(one).joints]
+        np.testing.assert_allclose(batch.metrics.max_abs_position_error[i], expected, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda r: FuzzyComputedTorque(r),
+        lambda r: ComputedTorquePD(r),
+        lambda r: FuzzyPD(gravity_model=r),
+        lambda r: PID(gravity_model=r),
+    ],
+)
+def test_batch_rows_equal_single_runs_every_controller(robot: Robot, make) -> None:  # type: ignore[no-untyped-def]
+    """Batched controllers (closed-form model for B > 1, Pinocchio for one robot) agree to 1e-12."""
+    batch = simulate_batch(robot, make(robot), ThesisTrajectory(), 1.6, batch=3, noise_std=1e-5, seed=3)
+    one = simulate(robot, make(robot), ThesisTrajectory(), 1.6, noise_std=1e-5, seed=3)
+    assert batch.q is not None
+    np.testing.assert_allclose(batch.q[0], one.q, rtol=0, atol=1e-12)
+    assert not np.allclose(batch.q[1], batch.q[0], atol=1e-9)  # each robot has its own noise stream
+
+
+def test_noise_stream_of_a_row_does_not_depend_on_the_batch_size(robot: Robot) -> None:
+    args = (robot, PID(gravity_model=robot), ThesisTrajectory(), 0.5)
+    small = simulate_batch(*args, batch=2, noise_std=1e-4, seed=11)
+    large = simulate_batch(*args, batch=5, noise_std=1e-4, seed=11)
+    assert small.q is not None and large.q is not None
+    np.testing.assert_array_equal(small.q, large.q[:2])
+
+
+def test_a_joint_below_breakaway_stays_exactly_at_rest(robot: Robot) -> None:
+    """Set-valued dry friction: |τ_1| < F_c holds joint 1 at rest (q̇ = 0 exactly, not chattering)."""
+    fc = robot.friction_coefficients[1]
+    g3 = robot.gravity(np.zeros(3))[2]
+    ctrl = ConstantEffort((0.9 * fc[0], 0.0, g3))  # joint 3 held up by exactly its weight
+    r = simulate(robot, ctrl, ThesisTrajectory(), 0.5, q0=np.zeros(3))
+    assert np.all(r.v == 0.0) and np.all(r.q == 0.0)
+
+
+def test_breakaway_and_slip_match_the_analytic_solution(robot: Robot) -> None:
+    """Joint 3 (decoupled, constant inertia m3 + N3²J3): from rest under a constant push above
+    its weight plus F_c, v(t) = (τ - m3 g0 - F_c)/F_v · (1 - exp(-F_v t / m)), q(t) its integral."""
+    p = robot.params
+    Fv, Fc = robot.friction_coefficients[0][2], robot.friction_coefficients[1][2]
+    m = p.m3 + p.armature[2]
+    w = p.m3 * p.g0
+    push = w + Fc + 2.0
+    ctrl = ConstantEffort((0.0, 0.0, push))
+    c, k = (push - w - Fc) / Fv, Fv / m
+    for integrator, rtol in (("rk4", 1e-10), ("midpoint", 1e-5)):  # midpoint: second order
+        r = simulate(robot, ctrl, ThesisTrajectory(), 0.2, q0=np.zeros(3), integrator=integrator)  # type: ignore[arg-type]
+        t = r.t
+        v, q = c * (1 - np.exp(-k * t)), c * (t - (1 - np.exp(-k * t)) / k)
+        np.testing.assert_allclose(r.v[:, 2], v, rtol=0, atol=rtol * v.max())
+        np.testing.assert_allclose(r.q[:, 2], q, rtol=0, atol=rtol * q.max())
+        assert np.all(r.v[:, :2] == 0.0)  # joints 1-2 are not pushed: they stay stuck
+
+
+def test_reversal_sticks_then_slips_again(robot: Robot) -> None:
+    """A decelerating joint stops at q̇ = 0 (located, not stepped over) and sticks while the
+    effort is below F_c: the recorded velocity is exactly 0 there."""
+    Fc = robot.friction_coefficients[1][0]
+    ctrl = ConstantEffort((-0.5 * Fc, 0.0, robot.gravity(np.zeros(3))[2]))
+    r = simulate(robot, ctrl, ThesisTrajectory(), 0.3, q0=np.zeros(3), v0=(0.05, 0.0, 0.0))
+    moving = r.v[:, 0] > 0
+    stop = int(np.argmin(moving))
+    assert 0 < stop < len(r.t) - 1 and np.all(r.v[stop:, 0] == 0.0)  # stuck for good after the stop
+    assert np.all(np.diff(r.v[:stop, 0]) < 0)  # decelerating until then, never negative
+
+
+def test_empty_steady_window_is_nan_and_says_so(robot: Robot) -> None:
+    """A 0.3 s run has no sample at t >= 1 s: the steady metrics are NaN, never 0."""
+    r = simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 0.3)
+    m = tracking_metrics(r)
+    assert m.steady_samples == 0
+    assert all(math.isnan(j.steady_max_abs_position_error) for j in m.joints)
+    assert math.isnan(m.steady_max_abs_position_error)
+    assert m.steady_window_note is not None and "not 0" in m.steady_window_note
+    b = simulate_batch(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 0.3, batch=2, record="metrics")
+    assert np.isnan(b.metrics.steady_max_abs_position_error).all() and (b.metrics.steady_samples == 0).all()
+    full = tracking_metrics(simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 1.5))
+    assert full.steady_samples == 501 and full.steady_window_note is None
+
+
+def test_thread_choice_follows_the_measured_cost() -> None:
+    """The faster thread count wins; a slowdown of the current choice (load) switches it."""
+    choice = ThreadChoice(max_threads=2, explore=8)
+    assert choice.candidates == [1, 2]
+    cost = {1: 1.0, 2: 0.6}  # idle: 2 threads faster per sample
+    for _ in range(40):
+        n = choice.pick()
+        choice.record(n, cost[n] * 1e-6 * 100, 100)
+    assert choice.current == 2
+    cost = {1: 1.0, 2: 20.0}  # a busy machine: 2 threads wait for each other
+    picks = []
+    for _ in range(40):
+        n = choice.pick()
+        picks.append(n)
+        choice.record(n, cost[n] * 1e-6 * 100, 100)
+    assert choice.current == 1 and picks[-5:].count(1) >= 4
+
+
+def test_plant_groups_identical_robots(robot: Robot) -> None:
+    other = load_robot(params=ScaraParameters(m1=5.0))
+    plant = Plant([robot] * 9 + [other])
+    rng = np.random.default_rng(2)
+    q, v, tau = rng.normal(size=(3, 10, 3))
+    a = plant.aba(q, v, tau)
+    for i, r in enumerate([robot] * 9 + [other]):  # bit-identical to one plain ABA call per robot
+        np.testing.assert_array_equal(a[i], pin.aba(r.model, r.data, q[i], v[i], tau[i], WORLD))
+
+
+def test_plant_friction_split_is_the_friction_law(robot: Robot) -> None:
+    """The plant's τ - F_c s - F_v q̇ is τ - joint_friction(q̇, F_v, F_c, s)."""
+    plant = Plant([robot] * 4)
+    rng = np.random.default_rng(4)
+    tau, v = rng.normal(size=(2, 4, 3))
+    s = rng.choice([-1.0, 0.0, 1.0], size=(4, 3))
+    split = plant.dry_adjusted(tau, s) - plant.viscous * v
+    law = tau - joint_friction(v, *robot.friction_coefficients, s)
+    np.testing.assert_allclose(split, law, rtol=1e-15, atol=1e-15)
