@@ -22,7 +22,7 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -35,7 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import baselines
 
 from scara_pin import closed_form, load_robot
-from scara_pin.batch import simulate_batch
+from scara_pin.batch import DEFAULT_DT, DEFAULT_INTEGRATOR, simulate_batch
 from scara_pin.control import FuzzyComputedTorque
 from scara_pin.simulation import simulate
 from scara_pin.trajectory import ThesisTrajectory
@@ -210,14 +210,14 @@ def bench_tsk(rep: Report, sizes: list[int], repeat: int) -> None:
 
 
 def bench_rollout(rep: Report, duration: float, repeat: int) -> None:
-    """One closed-loop thesis run (fuzzy-ct) vs the naive fuzzylite + pin.aba loop."""
-    robot = load_robot()
-    ctrl = FuzzyComputedTorque(robot)
+    """One closed-loop thesis run (fuzzy-ct, default engine) vs the naive fuzzylite + pin.aba loop."""
+    robot, nominal = load_robot(), load_robot()
+    ctrl = FuzzyComputedTorque(nominal)
     t_ours = median_time(lambda: simulate(robot, ctrl, ThesisTrajectory(), duration), repeat=repeat)
     rt = duration / t_ours
     rep.add(
         "rollout",
-        f"simulate fuzzy-ct, {duration:g} s at 1 kHz",
+        f"simulate fuzzy-ct, {duration:g} s at 1 kHz ({DEFAULT_INTEGRATOR}, dt {DEFAULT_DT * 1e3:g} ms)",
         rt,
         "x real time",
         None,
@@ -230,14 +230,35 @@ def bench_rollout(rep: Report, duration: float, repeat: int) -> None:
     else:
         rep.add(
             "rollout",
-            "naive loop (fuzzylite per joint + pin.rnea + pin.aba)",
+            "naive loop (fuzzylite per joint + pin.rnea + pin.aba, Euler, no friction events)",
             duration / t_naive,
             "x real time",
             t_naive / t_ours,
             f"{t_naive * 1e3:.0f} ms",
         )
         rep.check("thesis run >= 10x the naive loop", t_naive / t_ours >= 10, f"{t_naive / t_ours:.1f}x")
-    rep.check("thesis run >= 50x real time", rt >= 50, f"{rt:.1f}x")
+    rep.check("simulate thesis run >= 60x real time", rt >= 60, f"{rt:.1f}x")
+
+
+def bench_end_to_end(rep: Report, repeat: int) -> None:
+    """``scara-pin track --json`` (10 s thesis run) as a user runs it, less the start-up of the CLI."""
+    exe = [sys.executable, "-m", "scara_pin"]
+
+    def run(*args: str) -> None:
+        subprocess.run([*exe, *args], check=True, capture_output=True)
+
+    whole = median_time(lambda: run("track", "--json"), repeat=repeat)
+    startup = median_time(lambda: run("track", "--help"), repeat=repeat)
+    rt = 10.0 / (whole - startup)
+    rep.add(
+        "rollout",
+        "scara-pin track --json (10 s), whole process less `track --help`",
+        rt,
+        "x real time",
+        None,
+        f"{whole * 1e3:.0f} ms − {startup * 1e3:.0f} ms start-up",
+    )
+    rep.check("track --json end to end >= 50x real time", rt >= 50, f"{rt:.1f}x")
 
 
 def _peak_rss_mb(code: str) -> float:
@@ -254,60 +275,121 @@ def _peak_rss_mb(code: str) -> float:
     return int(out.stdout.split()[-1]) / 1024.0
 
 
-def bench_batch(rep: Report, sizes: list[int], duration: float, memory_duration: float) -> None:
-    """simulate_batch throughput vs sequential simulate and bare abaInParallel, and memory.
+@contextlib.contextmanager
+def cpu_load() -> Iterator[None]:
+    """One CPU-bound process beside the benchmark (a busy loop), as on a user's busy laptop."""
+    hog = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        time.sleep(0.5)
+        yield
+    finally:
+        hog.kill()
+        hog.wait()
 
-    Throughput over ``duration`` seconds of the thesis run; the peak memory of a metrics-only
-    batch of the largest size over ``memory_duration`` and a quarter of it (flat in steps).
+
+def bare_aba_rate(robot: Any, B: int) -> tuple[float, int]:
+    """Bare ``abaInParallel`` samples/s on B states at its best thread count, and that count."""
+    q = np.ascontiguousarray(np.random.default_rng(B).uniform(-1.0, 1.0, (3, B)))
+    out = np.empty((3, B))
+    best = (0.0, 1)
+    for n in sorted({1, robot.threads}):
+        pool = pin.ModelPool(robot.model, n)
+        t = median_time(
+            lambda q=q, out=out, n=n, pool=pool: pin.abaInParallel(n, pool, q, q, q, out),
+            repeat=5,
+            number=100,
+        )
+        best = max(best, (B / t, n))
+    return best
+
+
+def bench_batch(
+    rep: Report, sizes: list[int], duration: float, memory_duration: float, *, loaded: bool
+) -> None:
+    """simulate_batch throughput vs sequential simulate and bare abaInParallel; idle and loaded.
+
+    A robot-step of the default engine costs ``evals`` plant evaluations (ABA calls: 2 for the
+    midpoint scheme), so the like-for-like ratio to bare ``abaInParallel`` is plant evaluations
+    per second over bare samples per second (the share of the time spent in Pinocchio); the
+    Euler scheme (1 evaluation per step) is measured too.
     """
     robot = load_robot()
     ctrl = FuzzyComputedTorque(robot)
-    steps = round(duration / 1e-3)
+    samples = round(duration / 1e-3) + 1
     single = median_time(lambda: simulate(robot, ctrl, ThesisTrajectory(), duration), repeat=3)
-    seq_rate = (steps + 1) / single
-    pool = pin.ModelPool(robot.model, robot.threads)
+    seq_rate = samples / single
+    evals = {"euler": 1, "midpoint": 2, "rk4": 4}
     for B in sizes:
-        # bare ABA on states of the same batch, and the batch itself, interleaved: the ratio
-        # is the median of per-round ratios, robust to the machine's speed drifting
-        q = np.ascontiguousarray(np.random.default_rng(B).uniform(-1.0, 1.0, (3, B)))
-        out = np.empty((3, B))
-        rounds = []
-        for _ in range(3):
-            t = median_time(
-                lambda B=B: simulate_batch(
-                    robot, ctrl, ThesisTrajectory(), duration, batch=B, record="metrics"
-                ),
-                repeat=1,
-            )
-            bare = median_time(
-                lambda q=q, out=out: pin.abaInParallel(robot.threads, pool, q, q, q, out),
-                repeat=3,
-                number=200,
-            )
-            rounds.append((B * (steps + 1) / t, B / bare, t))
-        rate, bare_rate, t = sorted(rounds, key=lambda r: r[0] / r[1])[1]
+        bare_rate, threads = bare_aba_rate(robot, B)
         rep.add(
             "batch",
-            f"simulate_batch B={B}, metrics only",
-            rate,
-            "robot-steps/s",
-            rate / bare_rate,
-            f"{t:.2f} s; ratio vs bare abaInParallel",
+            f"bare abaInParallel B={B}, best of 1/{robot.threads} threads",
+            bare_rate,
+            "samples/s",
+            1.0,
+            f"{threads} threads",
         )
-        rep.add("batch", f"bare abaInParallel B={B}, {robot.threads} threads", bare_rate, "samples/s", 1.0)
+        idle: dict[str, float] = {}
+        for integrator in (DEFAULT_INTEGRATOR, "euler"):
+            t = median_time(
+                lambda B=B, integrator=integrator: simulate_batch(
+                    robot,
+                    ctrl,
+                    ThesisTrajectory(),
+                    duration,
+                    batch=B,
+                    record="metrics",
+                    integrator=integrator,
+                ),
+                repeat=3,
+            )
+            rate = B * samples / t
+            idle[integrator] = rate
+            share = rate * evals[integrator] / bare_rate
+            rep.add(
+                "batch",
+                f"simulate_batch B={B}, metrics only, {integrator}",
+                rate,
+                "robot-steps/s",
+                share,
+                f"{t:.2f} s; ratio: {evals[integrator]} ABA/step × rate / bare abaInParallel",
+            )
+            if B >= 1000:
+                rep.check(
+                    f"simulate_batch B={B} ({integrator}) plant evaluations >= 60% of bare abaInParallel",
+                    share >= 0.6,
+                    f"{share:.0%} ({rate * evals[integrator]:.3g} vs {bare_rate:.3g}/s)",
+                )
         rep.add(
             "batch",
             f"B={B} sequential simulate calls",
             seq_rate,
             "robot-steps/s",
-            seq_rate / rate,
+            seq_rate / idle[DEFAULT_INTEGRATOR],
             "ratio: sequential / batched",
         )
-        if B >= 1000:
+        if loaded:
+            with cpu_load():
+                t = median_time(
+                    lambda B=B: simulate_batch(
+                        robot, ctrl, ThesisTrajectory(), duration, batch=B, record="metrics"
+                    ),
+                    repeat=3,
+                )
+            rate = B * samples / t
+            ratio = rate / idle[DEFAULT_INTEGRATOR]
+            rep.add(
+                "batch",
+                f"simulate_batch B={B}, beside one CPU-bound process",
+                rate,
+                "robot-steps/s",
+                ratio,
+                "ratio: loaded / idle",
+            )
             rep.check(
-                "simulate_batch B=1000 >= 60% of bare abaInParallel",
-                rate >= 0.6 * bare_rate,
-                f"{rate / bare_rate:.0%} ({rate:.3g} vs {bare_rate:.3g}/s)",
+                f"simulate_batch B={B} keeps >= 40% of its idle throughput under load",
+                ratio >= 0.4,
+                f"{ratio:.0%}",
             )
     B = max(sizes)
     code = (
@@ -333,6 +415,27 @@ def bench_batch(rep: Report, sizes: list[int], duration: float, memory_duration:
         full <= 500 and full - short < 20,
         f"{full:.0f} MB ({duration:g} s) vs {short:.0f} MB ({duration / 4:g} s)",
     )
+
+
+def bench_tune(rep: Report, budget: int, duration: float) -> None:
+    """``tune_gains`` (doubled payload) idle and beside one CPU-bound process."""
+    from scara_pin.parameters import ScaraParameters
+    from scara_pin.tuning import tune_gains
+
+    p = ScaraParameters()
+    plants = [p.with_payload(p.m3)]
+
+    def tune() -> None:
+        tune_gains("thesis", plants=plants, budget=budget, duration=duration, seed=0)
+
+    idle = median_time(tune, repeat=3)
+    with cpu_load():
+        busy = median_time(tune, repeat=3)
+    rep.add("tune", f"tune_gains, budget {budget}, {duration:g} s rollouts", idle, "s", None, "idle")
+    rep.add(
+        "tune", "the same beside one CPU-bound process", busy, "s", idle / busy, "ratio: idle / loaded time"
+    )
+    rep.check("tune keeps >= 40% of its idle throughput under load", idle / busy >= 0.4, f"{idle / busy:.0%}")
 
 
 def bench_dynamics(rep: Report, B: int) -> None:
@@ -397,19 +500,26 @@ def main(argv: list[str] | None = None) -> int:
     size.add_argument("--quick", action="store_true", help="smaller sizes (about a minute)")
     size.add_argument("--smoke", action="store_true", help="tiny sizes: checks the harness, not the speed")
     parser.add_argument("--json", action="store_true", help="print JSON instead of the table")
+    parser.add_argument("--no-load", action="store_true", help="skip the cases beside a CPU-bound process")
     parser.add_argument("--update-readme", action="store_true", help="write the table into README.md")
     args = parser.parse_args(argv)
     rep = Report(machine=machine())
     if args.smoke:
         bench_tsk(rep, [1, 3, 1000], repeat=3)
         bench_rollout(rep, 0.2, repeat=1)
-        bench_batch(rep, [10], 0.2, 0.2)
+        bench_batch(rep, [10], 0.2, 0.2, loaded=not args.no_load)
+        bench_tune(rep, 90, 0.2)
         bench_dynamics(rep, 100)
     else:
         quick = args.quick
         bench_tsk(rep, [1, 3, 1_000, 10_000] + ([] if quick else [1_000_000]), repeat=5 if quick else 9)
         bench_rollout(rep, 2.0 if quick else 10.0, repeat=3 if quick else 5)
-        bench_batch(rep, [10, 100] if quick else [10, 100, 1000], 2.0, 10.0)
+        bench_end_to_end(rep, repeat=3 if quick else 5)
+        bench_batch(
+            rep, [50] if quick else [10, 50, 1000], 1.0 if quick else 2.0, 10.0, loaded=not args.no_load
+        )
+        if not args.no_load:
+            bench_tune(rep, 90 if quick else 270, 1.0 if quick else 3.0)
         bench_dynamics(rep, 1000)
     if args.json:
         print(

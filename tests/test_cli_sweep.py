@@ -93,7 +93,8 @@ def test_workers_and_a_local_dask_cluster_give_the_same_table(tmp_path: Path, sp
     assert pooled.returncode == 0, pooled.stderr
     table = pq.read_table(tmp_path / "t.parquet").to_pydict()
     assert list(table) == list(expected.names)
-    assert all(np.array_equal(np.asarray(table[k]), expected[k]) for k in expected.names)
+    for k in expected.names:  # NaN == NaN here: a 0.3 s rollout has no t >= 1 s window
+        np.testing.assert_array_equal(np.asarray(table[k]), expected[k], err_msg=k)
     dask = _cli("sweep", str(spec_file), "--scheduler", "local", "--workers", "2")
     assert dask.returncode == 0, dask.stderr
     assert dask.stdout == expected.to_csv()  # no --out: the CSV on stdout, no store

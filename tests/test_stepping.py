@@ -8,13 +8,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from scara_pin import Robot, ScaraParameters, load_robot
+from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
 from scara_pin.batch import simulate_batch
 from scara_pin.control import PID, ComputedTorquePD, Controller, FuzzyComputedTorque, FuzzyPD
 from scara_pin.friction import joint_friction
 from scara_pin.metrics import tracking_metrics
-from scara_pin.plant import Plant, ThreadChoice
-from scara_pin.robot import WORLD
+from scara_pin.plant import Plant
+from scara_pin.robot import WORLD, ThreadChoice
 from scara_pin.simulation import simulate
 from scara_pin.stepping import INTEGRATORS
 from scara_pin.trajectory import ThesisTrajectory
@@ -172,3 +172,36 @@ def test_plant_friction_split_is_the_friction_law(robot: Robot) -> None:
     split = plant.dry_adjusted(tau, s) - plant.viscous * v
     law = tau - joint_friction(v, *robot.friction_coefficients, s)
     np.testing.assert_allclose(split, law, rtol=1e-15, atol=1e-15)
+
+
+def test_end_stop_holds_a_joint_pushed_into_it_and_releases_it(robot: Robot) -> None:
+    """Joint 3 pushed up hits its upper stop (0.3 m): it stops there (q̇ = 0) and stays while
+    pushed; without stops it would pass through."""
+    _, hi = robot.position_limits
+    w = robot.gravity(np.zeros(3))[2]
+    up = ConstantEffort((0.0, 0.0, w + 50.0))
+    r = simulate(robot, up, ThesisTrajectory(), 0.6, q0=(0.0, 0.0, 0.25))
+    hit = int(np.argmax(r.q[:, 2] >= hi[2]))
+    assert hit > 0 and np.all(r.q[hit:, 2] == hi[2]) and np.all(r.v[hit:, 2] == 0.0)
+    assert np.all(r.q[:, 2] <= hi[2]) and r.metadata["engine"]["end_stop_contacts"] == [0, 0, 1]
+    free = simulate(robot, up, ThesisTrajectory(), 0.6, q0=(0.0, 0.0, 0.25), end_stops=False)
+    assert free.q[-1, 2] > hi[2] + 0.1
+    down = ConstantEffort((0.0, 0.0, w - 50.0))  # pulled away from the stop: it leaves at once
+    back = simulate(robot, down, ThesisTrajectory(), 0.1, q0=(0.0, 0.0, hi[2]))
+    assert back.q[-1, 2] < hi[2] - 0.01
+
+
+def test_overload_rests_on_the_lower_stop_instead_of_diverging(robot: Robot) -> None:
+    """A 100 kg payload (990 N against a 400 N limit) drops joint 3 onto its lower stop."""
+    p = robot.params
+    plant = load_robot(params=p.with_payload(100.0))
+    r = simulate(plant, FuzzyComputedTorque(robot), ThesisTrajectory(), 1.0)
+    lo, _ = plant.position_limits
+    assert r.q[-1, 2] == lo[2] and r.v[-1, 2] == 0.0
+    assert r.metadata["engine"]["end_stop_contacts"][2] >= 1
+    assert np.all(np.isfinite(r.q)) and np.abs(r.v).max() < 3.0  # no runaway, no divergence
+
+
+def test_start_outside_the_stroke_is_refused(robot: Robot) -> None:
+    with pytest.raises(ParameterError, match="outside its limits"):
+        simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 0.1, q0=(0.0, 0.0, 0.5))

@@ -203,6 +203,7 @@ def simulate_batch(
     decimate: int = 10,
     on_divergence: Literal["raise", "mark"] = "raise",
     steady_from: float = STEADY_FROM,
+    end_stops: bool = True,
 ) -> BatchResult:
     """Run B closed loops in lockstep.
 
@@ -237,6 +238,11 @@ def simulate_batch(
         robot and flag it.
     steady_from : float
         Start of the steady metrics window in [s].
+    end_stops : bool
+        Joint end stops at the URDF position limits (default on): a joint reaching a limit
+        stops there inelastically (q̇_j = 0) and stays while pushed into the stop; the
+        contacts per joint are counted in ``metadata["engine"]["end_stop_contacts"]``. Off,
+        joints move through their limits (the thesis has no stops).
     """
     if isinstance(plants, Robot):
         group = [plants] * (batch if batch is not None else 1)
@@ -272,6 +278,7 @@ def simulate_batch(
         stride=stride,
         on_divergence=on_divergence,
         steady_from=steady_from,
+        end_stops=bool(end_stops),
     )
     metas = run_metadata(
         group,

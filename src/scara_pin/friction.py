@@ -8,8 +8,6 @@ the corrected closed form, the controllers' models and the simulated plant — c
 
 from __future__ import annotations
 
-from typing import cast
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -18,14 +16,14 @@ __all__ = ["arm_side_coefficients", "joint_friction"]
 Array = NDArray[np.float64]
 
 
-def joint_friction(v: Array, viscous: ArrayLike, coulomb: ArrayLike, direction: Array | None = None) -> Array:
+def joint_friction(v: Array, viscous: Array, coulomb: Array, direction: Array | None = None) -> Array:
     """Friction efforts f = F_v q̇ + F_c s in [N·m, N·m, N] (thesis eq. A.45, corrected).
 
     Parameters
     ----------
     v : ndarray, shape (..., n)
         Joint velocities in [rad/s, rad/s, m/s].
-    viscous, coulomb : array_like, shape (n,) or broadcastable
+    viscous, coulomb : ndarray, shape (n,) or broadcastable
         Arm-side viscous coefficients F_v = N² f_v in [N·m·s/rad, N·m·s/rad, N·s/m] and dry
         friction levels F_c = N f_c in [N·m, N·m, N].
     direction : ndarray, optional
@@ -39,7 +37,8 @@ def joint_friction(v: Array, viscous: ArrayLike, coulomb: ArrayLike, direction: 
     ndarray, shape of ``v``
     """
     s = np.sign(v) if direction is None else direction
-    return cast(Array, np.asarray(viscous) * v + np.asarray(coulomb) * s)
+    out: Array = viscous * v + coulomb * s
+    return out
 
 
 def arm_side_coefficients(

@@ -14,23 +14,21 @@ The holding forces of the stuck set S solve (M⁻¹)_SS φ_S = a0_S, where a0 is
 acceleration with φ_S = 0 (``pinocchio.computeMinverse`` gives M⁻¹).
 
 Plants that share parameters are advanced by one ``pinocchio.abaInParallel`` call; its thread
-count adapts to the machine's load (:class:`ThreadChoice`).
+count adapts to the machine's load (:class:`~scara_pin.robot.ThreadChoice`).
 """
 
 from __future__ import annotations
 
-import os
-import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, cast
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .robot import WORLD, Robot
+from .robot import WORLD, Robot, ThreadChoice, parallel_dynamics
 
-__all__ = ["MIN_PARALLEL", "Plant", "ThreadChoice"]
+__all__ = ["MIN_PARALLEL", "Plant"]
 
 Array = NDArray[np.float64]
 Rows = NDArray[np.intp]
@@ -38,51 +36,6 @@ Rows = NDArray[np.intp]
 MIN_PARALLEL = 8
 """Smallest group of identical plants advanced by one ``abaInParallel`` call (measured: a
 pool call costs more than a few plain ``pinocchio.aba`` calls)."""
-
-
-class ThreadChoice:
-    """Thread count of one ``abaInParallel`` call site, chosen by measuring, not by guessing.
-
-    On a shared machine OpenMP threads that wait for each other at every call lose a scheduler
-    slice whenever another process holds a core (measured on 2 cores: 2 threads take 5× to
-    70× longer than idle beside one CPU-bound process, 1 thread is unaffected). Each candidate
-    count is timed per sample; the fastest is used, and every ``explore`` calls the others are
-    tried once again, so the choice follows the load as it changes.
-
-    Parameters
-    ----------
-    max_threads : int
-        Largest thread count tried (default: the number of CPUs, at most 8).
-    explore : int
-        Calls between two re-measurements of the candidates.
-    """
-
-    def __init__(self, max_threads: int | None = None, explore: int = 64) -> None:
-        top = max(1, min(max_threads or os.cpu_count() or 1, 8))
-        self.candidates = sorted({1, top})
-        self.explore = explore
-        self._cost = dict.fromkeys(self.candidates, 0.0)  # EMA of seconds per sample
-        self._calls = 0
-        self.current = top
-
-    def pick(self) -> int:
-        """Thread count for the next call."""
-        k = self._calls
-        self._calls += 1
-        if k < 2 * len(self.candidates):  # warm-up: measure each candidate twice
-            return self.candidates[k % len(self.candidates)]
-        if k % self.explore == 0:
-            others = [c for c in self.candidates if c != self.current]
-            return others[(k // self.explore) % len(others)] if others else self.current
-        return self.current
-
-    def record(self, threads: int, seconds: float, samples: int) -> None:
-        """Record the duration of a call with ``threads`` threads over ``samples`` samples."""
-        per = seconds / max(samples, 1)
-        old = self._cost[threads]
-        self._cost[threads] = per if old == 0.0 else 0.7 * old + 0.3 * per
-        measured = {c: s for c, s in self._cost.items() if s > 0.0}
-        self.current = min(measured, key=measured.__getitem__)
 
 
 class _Group:
@@ -115,6 +68,8 @@ class Plant:
         Arm-side friction coefficients F_v [N·m·s/rad, N·s/m] and F_c [N·m, N].
     effort_limit, velocity_limit : ndarray, shape (B, n)
         Joint limits from the URDFs [N·m, N] and [rad/s, m/s].
+    position_lower, position_upper : ndarray, shape (B, n)
+        Joint position limits [rad, m] (the end stops of the stepping engine).
     """
 
     def __init__(self, robots: Sequence[Robot], *, max_threads: int | None = None) -> None:
@@ -125,6 +80,9 @@ class Plant:
         self.coulomb = np.stack([r.friction_coefficients[1] for r in self.robots])
         self.effort_limit = np.stack([r.effort_limit for r in self.robots])
         self.velocity_limit = np.stack([r.velocity_limit for r in self.robots])
+        limits = [r.position_limits for r in self.robots]
+        self.position_lower = np.stack([lo for lo, _ in limits])
+        self.position_upper = np.stack([hi for _, hi in limits])
         self.threads = ThreadChoice(max_threads or min(r.threads for r in self.robots))
         by_params: dict[Any, list[int]] = {}
         for i, r in enumerate(self.robots):
@@ -139,6 +97,23 @@ class Plant:
                     _Group(self.robots[rows[0]], np.asarray(rows, dtype=np.intp), self.threads)
                 )
         self._single_robot = self.robots[0] if self.batch == 1 else None
+        self.free_acceleration = self._free_single() if self.batch == 1 else self._free_batch
+
+    def _free_batch(self, q: Array, v: Array, tau_dry: Array) -> Array:
+        return self.aba(q, v, tau_dry - self.viscous * v)
+
+    def _free_single(self) -> Callable[[Array, Array, Array], Array]:
+        r, viscous = self.robots[0], self.viscous[0]
+        model, data, aba = r.model, r.data, pin.aba
+
+        def free(q: Array, v: Array, tau_dry: Array) -> Array:
+            return cast(Array, aba(model, data, q[0], v[0], tau_dry[0] - viscous * v[0], WORLD)[None])
+
+        return free
+
+    free_acceleration: Callable[[Array, Array, Array], Array]
+    """q̈ = ABA(q, q̇, (τ - F_c s) - F_v q̇) of every row when no joint is stuck (the smooth
+    path of the stepping engine; the same arithmetic as :meth:`acceleration`)."""
 
     def aba(self, q: Array, v: Array, tau: Array, rows: Rows | None = None) -> Array:
         """ABA accelerations [rad/s², m/s²] of all rows, or of ``rows`` (``q`` etc. then hold those rows)."""
@@ -155,13 +130,8 @@ class Plant:
             r = self.robots[i]
             out[i] = pin.aba(r.model, r.data, q[i], v[i], tau[i], WORLD)
         for g in self._groups:
-            qg, vg, tg = (np.ascontiguousarray(x[g.index]).T for x in (q, v, tau))
-            n = g.threads.pick()
-            t0 = time.perf_counter()
-            # a C-ordered (R, n) array is a column-major (n, R) matrix: Eigen reads its transpose in place
-            pin.abaInParallel(n, g.pool, qg, vg, tg, g.out.T)
-            g.threads.record(n, time.perf_counter() - t0, g.rows.size)
-            out[g.index] = g.out
+            arrays = [x[g.index] for x in (q, v, tau)]
+            out[g.index] = parallel_dynamics(pin.abaInParallel, g.pool, g.threads, arrays, g.out)
         return out
 
     def _minv(self, i: int, q: Array) -> Array:
@@ -226,6 +196,7 @@ class Plant:
         tau: Array,
         direction: Array,
         stuck: NDArray[np.bool_],
+        at_stop: Array | None = None,
         rows: Rows | None = None,
     ) -> tuple[Array, Array]:
         """Release stuck joints whose holding force exceeds F_c; return q̈ and τ - F_c s.
@@ -233,7 +204,9 @@ class Plant:
         ``direction`` and ``stuck`` are updated in place: a released joint slips in the
         direction of its holding force (the direction it is pushed). One joint per row is
         released at a time (the largest excess first) and the holding forces recomputed, so
-        that the released joint's motion is taken into account for the others.
+        that the released joint's motion is taken into account for the others. A joint at an
+        end stop (``at_stop`` +1 upper, -1 lower) pushed into the stop stays: the stop takes
+        any force in that direction.
         """
         coulomb = self.coulomb if rows is None else self.coulomb[rows]
         while True:
@@ -242,6 +215,8 @@ class Plant:
             if hold is None or not stuck.any():
                 return a, tau_dry
             excess = np.where(stuck, np.abs(hold) - coulomb, 0.0)
+            if at_stop is not None:
+                excess[at_stop * hold > 0.0] = -np.inf  # pushed into its stop
             over = excess > 0.0
             if not over.any():
                 return a, tau_dry

@@ -51,7 +51,8 @@ def simulate_reference(
     Parameters
     ----------
     robot, controller, trajectory, duration, q0, v0
-        As for :func:`~scara_pin.simulation.simulate` (no sensor noise).
+        As for :func:`~scara_pin.simulation.simulate` (no sensor noise, and no end stops:
+        compare runs that stay inside the joints' stroke).
     rtol, atol : float
         Tolerances of ``solve_ivp`` (DOP853).
     steady_from : float

@@ -9,6 +9,7 @@ motion is thesis eq. (2.51): (D(q) + J) q̈ + C(q, q̇) q̇ + f(q̇) + g(q) = τ
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable
 from os import PathLike
 from pathlib import Path
@@ -24,13 +25,72 @@ from .friction import arm_side_coefficients, joint_friction
 from .parameters import ScaraParameters
 from .urdf_io import pinocchio_model, read_urdf
 
-__all__ = ["WORLD", "Robot", "load_robot"]
+__all__ = ["WORLD", "Robot", "ThreadChoice", "load_robot", "parallel_dynamics"]
 
 Array = NDArray[np.float64]
 
 WORLD = pin.Convention.WORLD
 """ABA convention of every single-robot call: ``abaInParallel`` uses it, so one robot and a
 batch give bit-identical accelerations (the default LOCAL convention differs in the last bits)."""
+
+
+class ThreadChoice:
+    """Thread count of one ``abaInParallel`` call site, chosen by measuring, not by guessing.
+
+    On a shared machine OpenMP threads that wait for each other at every call lose a scheduler
+    slice whenever another process holds a core (measured on 2 cores: 2 threads take 5× to
+    70× longer than idle beside one CPU-bound process, 1 thread is unaffected). Each candidate
+    count is timed per sample; the fastest is used, and every ``explore`` calls the others are
+    tried once again, so the choice follows the load as it changes.
+
+    Parameters
+    ----------
+    max_threads : int
+        Largest thread count tried (default: the number of CPUs, at most 8).
+    explore : int
+        Calls between two re-measurements of the candidates.
+    """
+
+    def __init__(self, max_threads: int | None = None, explore: int = 64) -> None:
+        top = max(1, min(max_threads or os.cpu_count() or 1, 8))
+        self.candidates = sorted({1, top})
+        self.explore = explore
+        self._cost = dict.fromkeys(self.candidates, 0.0)  # EMA of seconds per sample
+        self._calls = 0
+        self.current = top
+
+    def pick(self) -> int:
+        """Thread count for the next call."""
+        k = self._calls
+        self._calls += 1
+        if k < 2 * len(self.candidates):  # warm-up: measure each candidate twice
+            return self.candidates[k % len(self.candidates)]
+        if k % self.explore == 0:
+            others = [c for c in self.candidates if c != self.current]
+            return others[(k // self.explore) % len(others)] if others else self.current
+        return self.current
+
+    def record(self, threads: int, seconds: float, samples: int) -> None:
+        """Record the duration of a call with ``threads`` threads over ``samples`` samples."""
+        per = seconds / max(samples, 1)
+        old = self._cost[threads]
+        self._cost[threads] = per if old == 0.0 else 0.7 * old + 0.3 * per
+        measured = {c: s for c, s in self._cost.items() if s > 0.0}
+        self.current = min(measured, key=measured.__getitem__)
+
+
+def parallel_dynamics(fn: Any, pool: Any, threads: ThreadChoice, arrays: list[Array], out: Array) -> Array:
+    """Run ``pinocchio.abaInParallel`` / ``rneaInParallel`` on ``(B, n)`` arrays into ``out``.
+
+    The one place that calls Pinocchio's thread pools: a C-ordered ``(B, n)`` array is a
+    column-major ``(n, B)`` matrix, so Eigen reads the transposes in place (no copies), and the
+    thread count comes from ``threads``, which times each call.
+    """
+    n = threads.pick()
+    t0 = time.perf_counter()
+    fn(n, pool, *(np.ascontiguousarray(a).T for a in arrays), out.T)
+    threads.record(n, time.perf_counter() - t0, out.shape[0])
+    return out
 
 
 class Robot:
@@ -62,6 +122,7 @@ class Robot:
         self.joint_names: tuple[str, ...] = tuple(model.names[1:])
         self.threads = max(1, min(os.cpu_count() or 1, 8))
         self._pool: Any = None
+        self._choice: ThreadChoice | None = None
         self._viscous, self._coulomb = arm_side_coefficients(
             params.gear_ratio, params.viscous_friction, params.coulomb_friction
         )
@@ -152,13 +213,12 @@ class Robot:
             if fn is pin.rneaInParallel:
                 return np.array(pin.rnea(self.model, self.data, *arrays), dtype=np.float64)
             return np.array(pin.aba(self.model, self.data, *arrays, WORLD), dtype=np.float64)
-        if self._pool is None:
+        if self._pool is None or self._choice is None or max(self._choice.candidates) != self.threads:
+            self._choice = ThreadChoice(self.threads)
             self._pool = pin.ModelPool(self.model, self.threads)
-        # A C-ordered (B, 3) array is a column-major (3, B) matrix: Eigen reads and writes the
-        # transposes in place, no copies.
-        out = np.empty((arrays[0].shape[0], 3))
-        fn(self.threads, self._pool, *(np.ascontiguousarray(a).T for a in arrays), out.T)
-        return out
+        return parallel_dynamics(
+            fn, self._pool, self._choice, arrays, np.empty((arrays[0].shape[0], self.model.nv))
+        )
 
     def _checked(self, arrays: tuple[ArrayLike, ...], names: tuple[str, ...]) -> list[Array]:
         out = [as_joint_array(a, n, max_ndim=2) for a, n in zip(arrays, names, strict=True)]

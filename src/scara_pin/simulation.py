@@ -37,6 +37,7 @@ def simulate(
     seed: int = 0,
     integrator: Integrator = DEFAULT_INTEGRATOR,
     steady_from: float = STEADY_FROM,
+    end_stops: bool = True,
 ) -> SimulationResult:
     """Run one closed loop and record it at every control sample.
 
@@ -66,6 +67,9 @@ def simulate(
         Substep scheme (see :mod:`scara_pin.stepping`); both locate the friction events.
     steady_from : float
         Start of the steady metrics window in [s] (recorded in the metadata).
+    end_stops : bool
+        Inelastic joint end stops at the URDF position limits (default on; see
+        :func:`~scara_pin.batch.simulate_batch`).
 
     Returns
     -------
@@ -93,5 +97,6 @@ def simulate(
         integrator=integrator,
         record="full",
         steady_from=steady_from,
+        end_stops=end_stops,
     )
     return batch.result(0)

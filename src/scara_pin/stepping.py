@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -97,7 +97,7 @@ class LoopOutput:
     kept: NDArray[np.intp]
     metrics: MetricAccumulator
     diverged: NDArray[np.bool_]
-    stats: dict[str, int] = field(default_factory=dict)
+    stats: dict[str, Any] = field(default_factory=dict)
 
 
 Accel = Callable[[Array, Array], Array]
@@ -126,44 +126,73 @@ def _scheme_step(
 
 
 class _State:
-    """Positions, velocities and friction modes of B robots, advanced in place."""
+    """Positions, velocities and friction modes of B robots, advanced in place.
 
-    def __init__(self, plant: Plant, q: Array, v: Array, integrator: Integrator) -> None:
+    ``stuck`` joints are at rest (q̇_j = 0): held by dry friction, or by an end stop
+    (``at_stop`` = +1 at the upper, -1 at the lower position limit).
+    """
+
+    def __init__(self, plant: Plant, q: Array, v: Array, integrator: Integrator, end_stops: bool) -> None:
         self.plant = plant
         self.q, self.v = q, v
         self.stuck = v == 0.0
         self.direction = np.where(self.stuck, 0.0, np.sign(v))
+        self.at_stop = np.zeros_like(q)
+        self.lower, self.upper = plant.position_lower, plant.position_upper
+        self.stops = bool(end_stops and (np.isfinite(self.lower).any() or np.isfinite(self.upper).any()))
         self.tau = np.zeros_like(q)
         self.scheme = integrator
         self.events = 0
+        self.stop_contacts = np.zeros(q.shape[1], dtype=np.intp)
         self.forced = 0
         self.modes_changed()
 
     def modes_changed(self) -> None:
-        """Refresh what the smooth path caches after τ or a friction mode changed."""
+        """Refresh what the smooth path caches after a friction mode changed."""
         self.any_stuck = bool(self.stuck.any())
-        self.tau_dry = self.plant.dry_adjusted(self.tau, self.direction)
+        self._dry = self.plant.coulomb * self.direction  # F_c s, as Plant.dry_adjusted computes it
+        self.tau_dry = self.tau - self._dry
+        free, tau_dry = self.plant.free_acceleration, self.tau_dry  # tau_changed updates it in place
+        self._free: Accel = lambda q, v: free(q, v, tau_dry)
+
+    def tau_changed(self) -> None:
+        """Refresh τ - F_c s after the held efforts changed (the same bits as ``dry_adjusted``)."""
+        np.subtract(self.tau, self._dry, out=self.tau_dry)
 
     def _modes(self, rows: Rows | None, tau_dry: Array, st: NDArray[np.bool_] | None) -> Accel:
         acceleration = self.plant.acceleration
         return lambda q, v: acceleration(q, v, tau_dry, st, rows)[0]
 
+    def _gaps(self, q: Array, v: Array, d: Array, st: NDArray[np.bool_], rows: Rows | None) -> Array:
+        """Return the distances to the next event per joint, ``(R, 2n)``.
+
+        First s_j q̇_j of slipping joints, then the distance to the nearer position limit of
+        moving joints (end stops); ∞ where there is none.
+        """
+        gv = np.where(d != 0.0, d * v, np.inf)
+        if not self.stops:
+            return gv
+        lo, hi = (self.lower, self.upper) if rows is None else (self.lower[rows], self.upper[rows])
+        gs = np.where(st, np.inf, np.minimum(hi - q, q - lo))
+        return np.concatenate((gv, gs), axis=1)
+
     def substep(self, h: float) -> None:
         """Advance every robot by ``h`` seconds under the held efforts ``self.tau``."""
         q, v, d = self.q, self.v, self.direction
         if not self.any_stuck:  # every joint slipping: the smooth path, no mode bookkeeping
-            f = self._modes(None, self.tau_dry, None)
+            f = self._free
             q1, v1 = _scheme_step(self.scheme, f, q, v, f(q, v), h)
-            g = d * v1
-            if g.min() > 0.0:
+            if (d * v1).min() > 0.0 and (
+                not self.stops or (np.minimum(self.upper - q1, q1 - self.lower).min() > 0.0)
+            ):
                 q[...], v[...] = q1, v1
                 return
+            st = self.stuck
         else:
             st = self.stuck
-            a0, tau_dry = self.plant.settle(q, v, self.tau, d, st)
+            a0, tau_dry = self.plant.settle(q, v, self.tau, d, st, self.at_stop)
             q1, v1 = _scheme_step(self.scheme, self._modes(None, tau_dry, st), q, v, a0, h)
-            g = np.where(d != 0.0, d * v1, 1.0)
-        hit = (g <= 0.0).any(axis=1)
+        hit = (self._gaps(q1, v1, d, st, None) <= 0.0).any(axis=1)
         free_rows = ~hit
         q[free_rows], v[free_rows] = q1[free_rows], v1[free_rows]
         if hit.any():
@@ -171,50 +200,73 @@ class _State:
         self.modes_changed()
 
     def _events(self, rows: Rows, h: float) -> None:
-        """Integrate ``rows`` over ``h`` through the zero crossings of their joint velocities."""
+        """Integrate ``rows`` over ``h`` through their events.
+
+        The events: joint velocities reaching zero (dry friction decides: stick or slip on)
+        and joints reaching a position limit (an inelastic end stop: q̇_j = 0, held while
+        pushed into the stop).
+        """
         plant = self.plant
+        n = self.q.shape[1]
         rem = np.full(rows.size, h)
         for _ in range(MAX_EVENTS):
-            q, v, d, st, tau = (
+            q, v, d, st, tau, at = (
                 self.q[rows],
                 self.v[rows],
                 self.direction[rows],
                 self.stuck[rows],
                 self.tau[rows],
+                self.at_stop[rows],
             )
-            a0, tau_dry = plant.settle(q, v, tau, d, st, rows)
+            a0, tau_dry = plant.settle(q, v, tau, d, st, at, rows)
+            at[~st] = 0.0  # released from a stop
             q1, v1 = _scheme_step(self.scheme, self._modes(rows, tau_dry, st), q, v, a0, rem[:, None])
-            g0, g1 = d * v, d * v1
-            slipping = d != 0.0
-            crossing = slipping & (g0 > 0.0) & (g1 <= 0.0)
-            wrong_way = slipping & (g0 == 0.0) & (g1 < 0.0)  # pushed back at once after breaking free
+            g0, g1 = self._gaps(q, v, d, st, rows), self._gaps(q1, v1, d, st, rows)
+            crossing = (g0 > 0.0) & (g1 <= 0.0)
+            wrong_way = (g0 == 0.0) & (g1 < 0.0)  # pushed back at once after breaking free
+            wrong_way[:, n:] = False
             done = ~(crossing.any(axis=1) | wrong_way.any(axis=1))
             self.q[rows[done]], self.v[rows[done]] = q1[done], v1[done]
-            stop = wrong_way & ~done[:, None]
+            stop = wrong_way[:, :n] & ~done[:, None]
             if stop.any():  # stop them where they are and let the friction law decide again
                 d[stop], st[stop], v[stop] = 0.0, True, 0.0
             cut = ~done & ~stop.any(axis=1)
             if cut.any():
+                dc, sc, rc = d[cut], st[cut], rows[cut]
+
+                def gaps(
+                    qq: Array, vv: Array, dc: Array = dc, sc: NDArray[np.bool_] = sc, rc: Rows = rc
+                ) -> Array:
+                    return self._gaps(qq, vv, dc, sc, rc)
+
                 theta, qc, vc = self._locate(
-                    q[cut],
-                    v[cut],
-                    self._modes(rows[cut], tau_dry[cut], st[cut]),
-                    a0[cut],
-                    rem[cut],
-                    d[cut],
-                    crossing[cut],
+                    q[cut], v[cut], self._modes(rc, tau_dry[cut], sc), a0[cut], rem[cut], gaps, crossing[cut]
                 )
-                scale = np.abs(v[cut]).max(axis=1, keepdims=True)
-                halted = crossing[cut] & (d[cut] * vc <= 1e-12 * scale)
+                gc = self._gaps(qc, vc, d[cut], st[cut], rows[cut])
+                scale = 1e-12 * (
+                    1.0
+                    + np.abs(v[cut]).max(axis=1, keepdims=True)
+                    + np.abs(q[cut]).max(axis=1, keepdims=True)
+                )
+                reached = crossing[cut] & (gc <= scale)
+                halted = reached[:, :n].copy()
+                dc, sc, ac = d[cut], st[cut], at[cut]
+                if self.stops:
+                    blocked = reached[:, n:]
+                    lo, hi = self.lower[rows[cut]], self.upper[rows[cut]]
+                    upper = blocked & (np.abs(hi - qc) <= np.abs(qc - lo))
+                    qc = np.where(blocked, np.where(upper, hi, lo), qc)
+                    ac[blocked] = np.where(upper, 1.0, -1.0)[blocked]
+                    self.stop_contacts += blocked.sum(axis=0)
+                    halted |= blocked
                 vc[halted] = 0.0
-                dc, sc = d[cut], st[cut]
                 dc[halted], sc[halted] = 0.0, True
-                q[cut], v[cut], d[cut], st[cut] = qc, vc, dc, sc
+                q[cut], v[cut], d[cut], st[cut], at[cut] = qc, vc, dc, sc, ac
                 rem[cut] *= 1.0 - theta
                 self.events += int(cut.sum())
             keep = ~done
             self.q[rows[keep]], self.v[rows[keep]] = q[keep], v[keep]
-            self.direction[rows], self.stuck[rows] = d, st
+            self.direction[rows], self.stuck[rows], self.at_stop[rows] = d, st, at
             left = keep & (rem > 1e-12 * h)
             rows, rem = rows[left], rem[left]
             if rows.size == 0:
@@ -229,26 +281,33 @@ class _State:
         self.direction[rows], self.stuck[rows] = d, st
 
     def _locate(
-        self, q: Array, v: Array, f: Accel, a0: Array, rem: Array, d: Array, crossing: NDArray[np.bool_]
+        self,
+        q: Array,
+        v: Array,
+        f: Accel,
+        a0: Array,
+        rem: Array,
+        gaps: Callable[[Array, Array], Array],
+        crossing: NDArray[np.bool_],
     ) -> tuple[Array, Array, Array]:
-        """Earliest θ in (0, 1] at which a crossing joint's velocity reaches 0, per row.
+        """Earliest θ in (0, 1] at which a crossing event's gap reaches 0, per row.
 
-        The Illinois variant of regula falsi on G(θ) = min_j s_j q̇_j(θ h) over the crossing
-        joints (G(0) > 0 ≥ G(1)), evaluated with the integrator itself; exact after one
-        iteration for Euler, a few for the other schemes. Returns θ and the state there
-        (with G ≤ 0, i.e. at or just past the crossing, |q̇_j| ≤ 1e-13 |q̇|).
+        The Illinois variant of regula falsi on G(θ) = min over the crossing events of their
+        gap (:meth:`_gaps`) after a step of θ h (G(0) > 0 ≥ G(1)), evaluated with the
+        integrator itself; exact after one iteration for Euler's velocities, a few otherwise.
+        Returns θ and the state there (G ≤ 1e-13 (1 + |q̇|), at or just past the event).
         """
         R = q.shape[0]
 
         def g(theta: Array) -> tuple[Array, Array, Array]:
             qt, vt = _scheme_step(self.scheme, f, q, v, a0, (theta * rem)[:, None])
-            return np.where(crossing, d * vt, np.inf).min(axis=1), qt, vt
+            return np.where(crossing, gaps(qt, vt), np.inf).min(axis=1), qt, vt
 
         lo, hi = np.zeros(R), np.ones(R)
-        glo = np.where(crossing, d * v, np.inf).min(axis=1)
+        glo = np.where(crossing, gaps(q, v), np.inf).min(axis=1)
         ghi, qh, vh = g(hi)
         true_hi = ghi.copy()
-        tol = 1e-13 * np.abs(v).max(axis=1)
+        tol = 1e-13 * (1.0 + np.abs(v).max(axis=1))
         side = np.zeros(R)
         for _ in range(60):
             active = (true_hi < -tol) & (hi - lo > 1e-15)
@@ -283,6 +342,7 @@ def run_loop(
     stride: int,
     on_divergence: Literal["raise", "mark"],
     steady_from: float,
+    end_stops: bool = True,
 ) -> LoopOutput:
     """Run B closed loops in lockstep (see the module docstring).
 
@@ -311,6 +371,8 @@ def run_loop(
         Raise :class:`SimulationDivergedError`, or freeze the diverged robot and flag it.
     steady_from : float
         Start of the steady metrics window in [s].
+    end_stops : bool
+        Stop joints inelastically at their position limits (see :class:`_State`).
     """
     if integrator not in INTEGRATORS:
         raise ParameterError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
@@ -319,12 +381,21 @@ def run_loop(
     T = controller.period
     t = np.arange(K + 1, dtype=np.float64) * T
     q_d, v_d, a_d = trajectory(t)
-    state = _State(plant, q0.copy(), v0.copy(), integrator)
+    if end_stops:
+        outside = (q0 < plant.position_lower) | (q0 > plant.position_upper)
+        if outside.any():
+            i, j = (int(x) for x in np.argwhere(outside)[0])
+            raise ParameterError(
+                f"the initial position of joint {j + 1} (robot {i}), {q0[i, j]:.6g}, is outside its limits "
+                f"[{plant.position_lower[i, j]:.6g}, {plant.position_upper[i, j]:.6g}]: start inside the "
+                "stroke, or pass end_stops=False"
+            )
+    state = _State(plant, q0.copy(), v0.copy(), integrator, end_stops)
     q, v = state.q, state.v
     limit = plant.effort_limit
     neg_limit = -limit
     vmax = RUNAWAY_SPEED_FACTOR * plant.velocity_limit
-    trip = float(vmax.min())
+    trip2 = float(vmax.min()) ** 2
     alive = np.ones(B, dtype=bool)
     any_dead = False
     frozen = q0.copy()  # where diverged robots are held (their last finite state)
@@ -367,7 +438,7 @@ def run_loop(
         np.minimum(np.maximum(tau_cmd, neg_limit), limit, out=tau)
         if any_dead:
             tau[~alive] = 0.0
-        state.modes_changed()
+        state.tau_changed()
         s = k % L
         buf_q[s], buf_v[s], buf_tau[s] = q, v, tau
         if buf_u is not None:
@@ -393,7 +464,7 @@ def run_loop(
             state.substep(dt)
         if any_dead:
             q[~alive], v[~alive] = frozen[~alive], 0.0
-        if not np.abs(v).max() < trip:  # cheap and NaN-safe; the per-robot test only when it trips
+        if not np.vdot(v, v) < trip2:  # one cheap NaN-safe test; the per-robot test only when it trips
             bad = alive & ~(np.all(np.abs(v) < vmax, axis=1) & np.all(np.isfinite(q), axis=1))
             if bad.any():
                 i = int(np.argmax(bad))
@@ -419,5 +490,10 @@ def run_loop(
         kept=kept,
         metrics=acc,
         diverged=~alive,
-        stats={"friction_events": state.events, "zeno_guards": state.forced},
+        stats={
+            "friction_events": state.events,
+            "zeno_guards": state.forced,
+            "end_stops": end_stops,
+            "end_stop_contacts": state.stop_contacts.tolist(),
+        },
     )
