@@ -308,17 +308,17 @@ def bench_batch(
 ) -> None:
     """simulate_batch throughput vs sequential simulate and bare abaInParallel; idle and loaded.
 
-    A robot-step of the default engine costs ``evals`` plant evaluations (ABA calls: 2 for the
-    midpoint scheme), so the like-for-like ratio to bare ``abaInParallel`` is plant evaluations
+    A robot-step costs ``evals`` plant evaluations (ABA calls: 1 for the default ``const-accel``
+    scheme, 2 for ``midpoint``), so the like-for-like ratio to bare ``abaInParallel`` is plant evaluations
     per second over bare samples per second (the share of the time spent in Pinocchio); the
-    Euler scheme (1 evaluation per step) is measured too.
+    midpoint scheme (2 evaluations per step) is measured too.
     """
     robot = load_robot()
     ctrl = FuzzyComputedTorque(robot)
     samples = round(duration / 1e-3) + 1
     single = median_time(lambda: simulate(robot, ctrl, ThesisTrajectory(), duration), repeat=3)
     seq_rate = samples / single
-    evals = {"euler": 1, "midpoint": 2, "rk4": 4}
+    evals = {"const-accel": 1, "euler": 1, "midpoint": 2, "rk4": 4}
     for B in sizes:
         bare_rate, threads = bare_aba_rate(robot, B)
         rep.add(
@@ -330,7 +330,7 @@ def bench_batch(
             f"{threads} threads",
         )
         idle: dict[str, float] = {}
-        for integrator in (DEFAULT_INTEGRATOR, "euler"):
+        for integrator in (DEFAULT_INTEGRATOR, "midpoint"):
             t = median_time(
                 lambda B=B, integrator=integrator: simulate_batch(
                     robot,

@@ -3,8 +3,9 @@
     python scripts/convergence.py [--quick]
 
 For ``fuzzy-ct`` it prints max |e| and max |e| for t ≥ 1 s per joint for each integrator at
-dt = 2, 1, 0.5, 0.25 ms (controller at 1 kHz; 2 ms: the controller at 500 Hz is not possible,
-so dt ≤ 1 ms), next to the reference of :func:`scara_pin.reference.simulate_reference`
+dt = 1, 0.5, 0.25 ms (the controller at 1 kHz), on the thesis scenario and on the
+point-to-point move (whose steady errors sit on the dry-friction stiction floor, the hardest
+case for a low-order scheme), next to the reference of :func:`scara_pin.reference.simulate_reference`
 (SciPy DOP853, rtol 1e-10, the same zero-order hold and friction events); then, for every
 controller, the default settings against the reference with the 2 % criterion. Exit 1 when a
 default run is not converged.
@@ -54,23 +55,27 @@ def main() -> int:
     args = ap.parse_args()
     duration = 2.0 if args.quick else 10.0
     plant, nominal = load_robot(), load_robot()
-    traj = scenario("thesis")
     head = "".join(f"{f'{m} j{i + 1} [{u}]':>24}" for i, u in enumerate(UNITS) for m in ("max|e|", "t≥1s"))
-    print(
-        f"fuzzy-ct, thesis scenario, {duration:g} s, controller at 1 kHz; "
-        "(relative deviation from the reference)"
-    )
-    print(f"{'integration':<22}{head}")
-    t0 = time.perf_counter()
-    ref = tracking_metrics(simulate_reference(plant, make_controller("fuzzy-ct", nominal), traj, duration))
-    print(row(f"reference DOP853 ({time.perf_counter() - t0:.0f} s)", ref))
-    for integrator in INTEGRATORS:
-        for dt in (1e-3, 5e-4, 2.5e-4):
-            run = simulate(
-                plant, make_controller("fuzzy-ct", nominal), traj, duration, dt, integrator=integrator
-            )  # type: ignore[arg-type]
-            print(row(f"{integrator} dt={dt * 1e3:g} ms", tracking_metrics(run), ref))
-    print()
+    for name in ("thesis", "p2p"):
+        traj = scenario(name)
+        print(
+            f"fuzzy-ct, {name} scenario, {duration:g} s, controller at 1 kHz; "
+            "(relative deviation from the reference)"
+        )
+        print(f"{'integration':<22}{head}")
+        t0 = time.perf_counter()
+        ref = tracking_metrics(
+            simulate_reference(plant, make_controller("fuzzy-ct", nominal), traj, duration)
+        )
+        print(row(f"reference DOP853 ({time.perf_counter() - t0:.0f} s)", ref))
+        for integrator in INTEGRATORS:
+            for dt in (1e-3, 5e-4, 2.5e-4):
+                run = simulate(
+                    plant, make_controller("fuzzy-ct", nominal), traj, duration, dt, integrator=integrator
+                )  # type: ignore[arg-type]
+                print(row(f"{integrator} dt={dt * 1e3:g} ms", tracking_metrics(run), ref))
+        print()
+    traj = scenario("thesis")
     print(
         f"default ({DEFAULT_INTEGRATOR}, dt = {DEFAULT_DT * 1e3:g} ms) vs reference, every controller: "
         f"converged = within {CONVERGED_REL:.0%} or 1e-7 absolute"

@@ -15,7 +15,9 @@ from scara_pin.simulation import simulate
 from scara_pin.trajectory import ThesisTrajectory
 
 
-@pytest.mark.parametrize(("integrator", "order"), [("euler", 1), ("midpoint", 2), ("rk4", 4)])
+@pytest.mark.parametrize(
+    ("integrator", "order"), [("const-accel", 1), ("euler", 1), ("midpoint", 2), ("rk4", 4)]
+)
 def test_convergence_order_on_a_smooth_plant(integrator: str, order: int) -> None:
     """No dry friction (a smooth ODE): halving dt divides the change of the solution by 2^order."""
     smooth = load_robot(params=ScaraParameters(coulomb_friction=(0.0, 0.0, 0.0)))

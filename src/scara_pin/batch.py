@@ -33,10 +33,13 @@ __all__ = ["DEFAULT_DT", "DEFAULT_INTEGRATOR", "BatchResult", "Record", "simulat
 Array = NDArray[np.float64]
 Record = Literal["full", "decimated", "metrics"]
 
-DEFAULT_INTEGRATOR: Integrator = "midpoint"
-"""Substep scheme of :func:`simulate_batch` and :func:`~scara_pin.simulation.simulate`: with
-the friction events located it is within 2 % of the tight reference on every tracking metric
-of the thesis scenario at ``dt`` = 1 ms (``scripts/convergence.py``, ``tests/test_convergence.py``)."""
+DEFAULT_INTEGRATOR: Integrator = "const-accel"
+"""Substep scheme of :func:`simulate_batch` and :func:`~scara_pin.simulation.simulate`. With
+the friction events located it is within 0.1 % of the tight reference on max |e| and steady
+max |e| of every joint of the thesis scenario at ``dt`` = 1 ms, for every controller (the
+criterion is 2 %; ``scripts/convergence.py``, ``tests/test_convergence.py``). Errors that sit
+on the dry-friction stiction floor (a few µrad after a point-to-point move) are sensitive to
+the scheme: there use ``"rk4"`` (or ``"midpoint"``) and check with the script."""
 
 DEFAULT_DT = 1e-3
 """Default integration substep in [s] (the default control period)."""

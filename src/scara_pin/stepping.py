@@ -8,7 +8,13 @@ returns efforts, saturated at the plant's limits and held until the next sample 
 hold). Between two samples the plant (:class:`~scara_pin.plant.Plant`) is integrated in
 substeps of length ``dt`` (T a whole multiple of ``dt``) by
 
+- ``"const-accel"`` (the default): the acceleration at the start of the substep is held and
+  the motion integrated exactly for it, q ← q + q̇ h + q̈ h²/2, q̇ ← q̇ + q̈ h (one ABA per
+  substep; order 1, with an error constant about 50× smaller than Euler's on the thesis
+  loop, because positions — what the tracking metrics measure — are integrated to second
+  order);
 - ``"euler"``: semi-implicit Euler, q̇ ← q̇ + q̈ h, q ← q + q̇ h (one ABA per substep, order 1);
+- ``"midpoint"``: the explicit midpoint rule (two ABA per substep, order 2);
 - ``"rk4"``: the classical Runge-Kutta scheme (four ABA per substep, order 4),
 
 with the dry-friction discontinuity handled as an event, not stepped over: inside a substep
@@ -44,8 +50,8 @@ from .trajectory import Trajectory
 __all__ = ["INTEGRATORS", "RUNAWAY_SPEED_FACTOR", "Integrator", "LoopOutput", "control_samples", "run_loop"]
 
 Array = NDArray[np.float64]
-Integrator = Literal["euler", "midpoint", "rk4"]
-INTEGRATORS: tuple[str, ...] = ("euler", "midpoint", "rk4")
+Integrator = Literal["const-accel", "euler", "midpoint", "rk4"]
+INTEGRATORS: tuple[str, ...] = ("const-accel", "euler", "midpoint", "rk4")
 
 RUNAWAY_SPEED_FACTOR = 50.0
 """A joint faster than this multiple of its speed limit counts as diverged."""
@@ -101,12 +107,16 @@ class LoopOutput:
 
 
 Accel = Callable[[Array, Array], Array]
+_min = np.minimum.reduce
 
 
 def _scheme_step(
     scheme: str, f: Accel, q: Array, v: Array, a0: Array, h: Array | float
 ) -> tuple[Array, Array]:
     """One step of length ``h`` (a float or ``(R, 1)``) of q̈ = f(q, q̇) from (q, q̇), f(q, q̇) = a0."""
+    if scheme == "const-accel":  # q + q̇ h + q̈ h²/2 = q + (q̇ + q̇1) h/2
+        v1 = v + a0 * h
+        return q + (0.5 * h) * (v + v1), v1
     if scheme == "midpoint":
         half = 0.5 * h
         vm = v + half * a0
@@ -144,6 +154,9 @@ class _State:
         self.scheme = integrator
         self.events = 0
         self.stop_contacts = np.zeros(q.shape[1], dtype=np.intp)
+        n = q.shape[1]
+        self._check = np.empty((q.shape[0], 3 * n if self.stops else n))  # event gaps of the smooth path
+        self._gap_v, self._gap_hi, self._gap_lo = (self._check[:, k * n : (k + 1) * n] for k in range(3))
         self.forced = 0
         self.modes_changed()
 
@@ -182,9 +195,11 @@ class _State:
         if not self.any_stuck:  # every joint slipping: the smooth path, no mode bookkeeping
             f = self._free
             q1, v1 = _scheme_step(self.scheme, f, q, v, f(q, v), h)
-            if (d * v1).min() > 0.0 and (
-                not self.stops or (np.minimum(self.upper - q1, q1 - self.lower).min() > 0.0)
-            ):
+            np.multiply(d, v1, out=self._gap_v)
+            if self.stops:
+                np.subtract(self.upper, q1, out=self._gap_hi)
+                np.subtract(q1, self.lower, out=self._gap_lo)
+            if _min(self._check, axis=None) > 0.0:  # no velocity reaches 0, no joint its limit
                 q[...], v[...] = q1, v1
                 return
             st = self.stuck
