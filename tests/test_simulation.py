@@ -59,9 +59,12 @@ def test_zero_order_hold_and_saturation(robot: Robot) -> None:
     assert len(r.t) == 51
     assert np.abs(r.tau[:, :2]).max() == 5.0  # saturated at the plant's limit
     assert r.metadata["controller"]["period"] == 4e-3
-    # four substeps of the held effort per period: the same as one 4 ms step, to integration accuracy
-    coarse = simulate(weak, FuzzyComputedTorque(robot, period=4e-3), ThesisTrajectory(), 0.2, dt=4e-3)
-    np.testing.assert_allclose(coarse.q, r.q, rtol=0, atol=5e-5)
+    # four substeps of the held effort per period: the same as one 4 ms step, to integration
+    # accuracy (rk4, so that the comparison is about the hold, not the scheme's error)
+    ctrl = FuzzyComputedTorque(robot, period=4e-3)
+    fine = simulate(weak, ctrl, ThesisTrajectory(), 0.2, dt=1e-3, integrator="rk4")
+    coarse = simulate(weak, ctrl, ThesisTrajectory(), 0.2, dt=4e-3, integrator="rk4")
+    np.testing.assert_allclose(coarse.q, fine.q, rtol=0, atol=1e-6)
 
 
 def test_noise_is_seeded(robot: Robot) -> None:

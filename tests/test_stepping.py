@@ -100,7 +100,11 @@ def test_breakaway_and_slip_match_the_analytic_solution(robot: Robot) -> None:
     push = w + Fc + 2.0
     ctrl = ConstantEffort((0.0, 0.0, push))
     c, k = (push - w - Fc) / Fv, Fv / m
-    for integrator, rtol in (("rk4", 1e-10), ("midpoint", 1e-5), ("const-accel", 1e-4)):
+    for integrator, rtol in (
+        ("rk4", 1e-10),
+        ("midpoint", 1e-5),
+        ("const-accel", 2e-3),
+    ):  # order 1, k dt ≈ 1.6e-3
         r = simulate(robot, ctrl, ThesisTrajectory(), 0.2, q0=np.zeros(3), integrator=integrator)  # type: ignore[arg-type]
         t = r.t
         v, q = c * (1 - np.exp(-k * t)), c * (t - (1 - np.exp(-k * t)) / k)

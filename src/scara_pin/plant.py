@@ -97,23 +97,24 @@ class Plant:
                     _Group(self.robots[rows[0]], np.asarray(rows, dtype=np.intp), self.threads)
                 )
         self._single_robot = self.robots[0] if self.batch == 1 else None
-        self.free_acceleration = self._free_single() if self.batch == 1 else self._free_batch
 
-    def _free_batch(self, q: Array, v: Array, tau_dry: Array) -> Array:
-        return self.aba(q, v, tau_dry - self.viscous * v)
+    def free_acceleration(self, tau_dry: Array) -> Callable[[Array, Array], Array]:
+        """Return f(q, q̇) = ABA(q, q̇, tau_dry - F_v q̇) of every row (no joint stuck).
 
-    def _free_single(self) -> Callable[[Array, Array, Array], Array]:
-        r, viscous = self.robots[0], self.viscous[0]
+        The smooth path of the stepping engine. ``tau_dry`` = τ - F_c s (:meth:`dry_adjusted`)
+        is read at each call, so the caller may update it in place; the arithmetic is that of
+        :meth:`acceleration`.
+        """
+        viscous = self.viscous
+        if self.batch > 1:
+            return lambda q, v: self.aba(q, v, tau_dry - viscous * v)
+        r, visc, tau = self.robots[0], viscous[0], tau_dry[0]
         model, data, aba = r.model, r.data, pin.aba
 
-        def free(q: Array, v: Array, tau_dry: Array) -> Array:
-            return cast(Array, aba(model, data, q[0], v[0], tau_dry[0] - viscous * v[0], WORLD)[None])
+        def free(q: Array, v: Array) -> Array:
+            return cast(Array, aba(model, data, q[0], v[0], tau - visc * v[0], WORLD)[None])
 
         return free
-
-    free_acceleration: Callable[[Array, Array, Array], Array]
-    """q̈ = ABA(q, q̇, (τ - F_c s) - F_v q̇) of every row when no joint is stuck (the smooth
-    path of the stepping engine; the same arithmetic as :meth:`acceleration`)."""
 
     def aba(self, q: Array, v: Array, tau: Array, rows: Rows | None = None) -> Array:
         """ABA accelerations [rad/s², m/s²] of all rows, or of ``rows`` (``q`` etc. then hold those rows)."""

@@ -165,8 +165,7 @@ class _State:
         self.any_stuck = bool(self.stuck.any())
         self._dry = self.plant.coulomb * self.direction  # F_c s, as Plant.dry_adjusted computes it
         self.tau_dry = self.tau - self._dry
-        free, tau_dry = self.plant.free_acceleration, self.tau_dry  # tau_changed updates it in place
-        self._free: Accel = lambda q, v: free(q, v, tau_dry)
+        self._free = self.plant.free_acceleration(self.tau_dry)  # tau_changed updates tau_dry in place
 
     def tau_changed(self) -> None:
         """Refresh τ - F_c s after the held efforts changed (the same bits as ``dry_adjusted``)."""
@@ -200,7 +199,7 @@ class _State:
                 np.subtract(self.upper, q1, out=self._gap_hi)
                 np.subtract(q1, self.lower, out=self._gap_lo)
             if _min(self._check, axis=None) > 0.0:  # no velocity reaches 0, no joint its limit
-                q[...], v[...] = q1, v1
+                self.q, self.v = q1, v1  # the trial arrays become the state (no copy)
                 return
             st = self.stuck
         else:
@@ -406,7 +405,6 @@ def run_loop(
                 "stroke, or pass end_stops=False"
             )
     state = _State(plant, q0.copy(), v0.copy(), integrator, end_stops)
-    q, v = state.q, state.v
     limit = plant.effort_limit
     neg_limit = -limit
     vmax = RUNAWAY_SPEED_FACTOR * plant.velocity_limit
@@ -433,9 +431,9 @@ def run_loop(
     compute = controller.compute
     controller.reset(None if single else B)
     qd_rows, vd_rows, ad_rows = list(q_d), list(v_d), list(a_d)
-    q_row, v_row = q[0], v[0]  # views: the state is updated in place
     tau = state.tau
     for k in range(K + 1):
+        q, v = state.q, state.v  # substeps replace these arrays
         if noise is not None:
             j = k % _NOISE_BLOCK
             if j == 0:
@@ -447,7 +445,7 @@ def run_loop(
                 qm[0] if single else qm, vm[0] if single else vm, qd_rows[k], vd_rows[k], ad_rows[k]
             )
         elif single:
-            tau_cmd, u = compute(q_row, v_row, qd_rows[k], vd_rows[k], ad_rows[k])
+            tau_cmd, u = compute(q[0], v[0], qd_rows[k], vd_rows[k], ad_rows[k])
         else:
             tau_cmd, u = compute(q, v, qd_rows[k], vd_rows[k], ad_rows[k])
         np.minimum(np.maximum(tau_cmd, neg_limit), limit, out=tau)
@@ -477,6 +475,7 @@ def run_loop(
             break
         for _ in range(hold):
             state.substep(dt)
+        q, v = state.q, state.v
         if any_dead:
             q[~alive], v[~alive] = frozen[~alive], 0.0
         if not np.vdot(v, v) < trip2:  # one cheap NaN-safe test; the per-robot test only when it trips
