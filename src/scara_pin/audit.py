@@ -40,6 +40,7 @@ from .thesis_equations import EQUATIONS, OCR_READINGS, PrintedEquation
 
 __all__ = [
     "EVIDENCE_LINK",
+    "EVIDENCE_POINT",
     "AuditItem",
     "AuditReport",
     "audit",
@@ -57,6 +58,14 @@ EVIDENCE_LINK = {"th": 0.4, "d": 0.27, "a": 0.45, "al": 0.3}
 def thesis_derivation() -> Derivation:
     """The symbolic model of the thesis arm (:func:`scara_pin.symbolic.thesis_chain`), cached."""
     return derive(thesis_chain())
+
+
+EVIDENCE_POINT = (0.1, 0.05, 0.02)
+"""Point r_i^i = (x_c, y_c, z_c) [m] of each link at which the velocity errata are sized."""
+
+
+def _point() -> tuple[Any, ...]:
+    return tuple(sp.symbols("xc yc zc", real=True))
 
 
 @cache
@@ -297,7 +306,7 @@ def _identity(eq: PrintedEquation) -> tuple[Comparison, Comparison | None]:
     elif key == "euler-lagrange":
         printed, derived = el, D * qdd + d.h + d.g
     elif key in ("velocity-of-link-transform", "velocity"):
-        r = sp.Matrix([*sp.symbols("xc yc zc", real=True), 1])
+        r = sp.Matrix([*_point(), 1])
         tt = sp.Symbol("t", real=True)
         fq = [sp.Function(f"x{i}")(tt) for i in range(1, n + 1)]
         back = {f.diff(tt): v for f, v in zip(fq, d.qd, strict=True)}
@@ -546,6 +555,7 @@ def evidence_values() -> dict[Any, float]:
     values.update({link["m"]: p.m1, link["xb"]: -p.l1 / 2, link["yb"]: 0.0, link["zb"]: 0.0})
     values.update({link[k]: 0.0 for k in ("Ixx", "Ixy", "Ixz", "Iyz")})
     values.update({link["Iyy"]: p.m1 * p.l1**2 / 3, link["Izz"]: p.m1 * p.l1**2 / 3})
+    values.update(dict(zip(_point(), EVIDENCE_POINT, strict=True)))
     names = _thesis_names()
     values.update({names["l12"]: p.l2, names["l"]: p.l1})  # the readings the records state
     return values
@@ -556,8 +566,9 @@ def erratum_size(erratum_id: str, report: AuditReport) -> float:
     values = evidence_values()
     worst = 0.0
     for item in report.for_erratum(erratum_id):
+        mine = {k for k, v in item.equation.errata.items() if v == erratum_id}
         for e in item.comparison.entries:
-            if e.zero:
+            if e.zero or not ("*" in mine or e.index in mine):
                 continue
             diffs = e.difference if isinstance(e.difference, sp.MatrixBase) else [e.difference]
             for x in diffs:

@@ -8,7 +8,12 @@ slip was found, and its size at a stated state. ``kind`` says how the record is 
   :func:`scara_pin.cross_check` verifies that the printed forms deviate there and nowhere else;
 - ``"derivation"``: an intermediate line of a derivation, evaluated by the formula in
   ``found_by`` (the final equations do not inherit it);
-- ``"notation"``: a typographic slip with no numeric content.
+- ``"notation"``: a typographic slip with no numeric content;
+- ``"symbolic"``: found by the symbolic audit (:mod:`scara_pin.audit`, SymPy): the printed
+  entries minus the derivation simplify to non-zero, the corrected ones to zero.
+
+Any record can carry symbolic evidence besides its kind (:attr:`Erratum.evidence`): the
+printed objects of :data:`scara_pin.thesis_equations.EQUATIONS` that name it.
 
 ``error`` is the largest |printed - corrected| over ``checks`` at :data:`EVIDENCE_Q`,
 :data:`EVIDENCE_V` with :data:`scara_pin.parameters.GENERIC_PARAMETERS` (the IK entries are
@@ -22,6 +27,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from .parameters import ScaraParameters
+from .thesis_equations import EQUATIONS
 
 __all__ = [
     "ERRATA",
@@ -54,8 +60,8 @@ class Erratum:
         The expression as printed and as it should read.
     found_by : str
         How the slip was found and, for ``"derivation"`` records, how ``error`` is computed.
-    kind : {"numeric", "derivation", "notation"}
-        How the record is evidenced (module docstring).
+    kind : {"numeric", "derivation", "notation", "symbolic"}
+        How the record was found and is evidenced (module docstring).
     checks : tuple of (str, tuple of int)
         Closed-form function and output entry (batch axes removed) that deviate as printed.
     hidden_when : tuple of (str, str)
@@ -72,11 +78,22 @@ class Erratum:
     printed: str
     corrected: str
     found_by: str
-    kind: Literal["numeric", "derivation", "notation"]
+    kind: Literal["numeric", "derivation", "notation", "symbolic"]
     checks: tuple[tuple[str, tuple[int, ...]], ...] = ()
     hidden_when: tuple[tuple[str, str], ...] = ()
     error: float | None = None
     unit: str = ""
+
+    @property
+    def symbolic(self) -> tuple[str, ...]:
+        """Printed objects audited symbolically for this record: "(number) label" each."""
+        return tuple(f"({e.number}) {e.label}" for e in EQUATIONS if self.id in e.errata.values())
+
+    @property
+    def evidence(self) -> tuple[str, ...]:
+        """Evidence kinds: the record's ``kind`` and ``"symbolic"`` when audited symbolically."""
+        extra = ("symbolic",) if self.symbolic and self.kind != "symbolic" else ()
+        return (self.kind, *extra)
 
     def hidden_for(self, params: ScaraParameters) -> bool:
         """Return True if ``params`` satisfy an equality that makes this slip vanish."""
@@ -118,6 +135,125 @@ ERRATA: tuple[Erratum, ...] = (
         "c_kj = Σ_i ½ {∂d_kj/∂q_i + ∂d_ki/∂q_j - ∂d_ij/∂q_k} q̇_i",
         "inspection: the right-hand side drops the sum and q̇_i",
         "notation",
+    ),
+    Erratum(
+        "2.8-H",
+        "(2.8)",
+        "desired pose H of the inverse problem",
+        "H = [[R, 0], [0, 1]]",
+        "H = [[R, P], [0, 1]] (the pose of (2.4), with the position P)",
+        "symbolic: (2.8) with R = R_3^0(q) vs T_3^0(q) of the thesis arm; the position column differs",
+        "symbolic",
+        error=0.5243614993503117,
+        unit="m",
+    ),
+    Erratum(
+        "2.10-argument",
+        "(2.10)",
+        "chain of link transforms",
+        "T_1^0(q_1) ... T_i^{i-1}(q_2)",
+        "T_1^0(q_1) ... T_i^{i-1}(q_i)",
+        "inspection",
+        "notation",
+    ),
+    Erratum(
+        "2.18-revolute",
+        "(2.18), (2.23), (2.25)",
+        "general link transform T_i^{i-1}, revolute joint",
+        "[[Cθ, -Sθ Cα, Sθ Sα, a], [Sθ Cα, Cθ Cα, -Sα, -Sα d], [Sθ Sα, Cθ Sα, Cα, Cα d], [0, 0, 0, 1]] "
+        "(row 1 of the standard form, rows 2-3 of the modified (2.2))",
+        "standard DH [[Cθ, -Sθ Cα, Sθ Sα, a Cθ], [Sθ, Cθ Cα, -Cθ Sα, a Sθ], [0, Sα, Cα, d], [0, 0, 0, 1]], "
+        "the form the premultiplication ∂T/∂θ = Q T of (2.25) needs",
+        "symbolic: entry by entry vs Rz(θ) Dz(d) Dx(a) Rx(α); (1,4) hidden when a = 0, (2,1), (2,3), (3,1), "
+        "(3,2) when α = 0; error at scara_pin.audit.EVIDENCE_LINK (θ = 0.4, d = 0.27 m, a = 0.45 m, α = 0.3)",
+        "symbolic",
+        error=0.2550287098374544,
+        unit="m",
+    ),
+    Erratum(
+        "2.19-prismatic",
+        "(2.19), (2.30)",
+        "general link transform T_i^{i-1}, prismatic joint",
+        "[[Cθ, -Sθ Cα, Sθ Sα, 0], [Sθ Cα, Cθ Cα, -Sα, 0], [0, Cθ Sα, Cα, d], [0, 0, 0, 1]]",
+        "standard DH [[Cθ, -Sθ Cα, Sθ Sα, a Cθ], [Sθ, Cθ Cα, -Cθ Sα, a Sθ], [0, Sα, Cα, d], [0, 0, 0, 1]]",
+        "symbolic: as 2.18-revolute; (1,4), (2,4) hidden when a = 0, the rest when α = 0. The derivative "
+        "(2.31) and the premultiplication (2.32) are right",
+        "symbolic",
+        error=0.4144774473012983,
+        unit="m",
+    ),
+    Erratum(
+        "2.20-chain",
+        "(2.20)",
+        "velocity of a point of link i",
+        "V_i^0 = d/dt (T_i^{i-1} r_i^i) (called an angular velocity)",
+        "V_i^0 = d/dt (T_i^0 r_i^i), a linear velocity, as (2.21) expands it",
+        "symbolic: d/dt of T_i^{i-1}(q(t)) r vs Σ_j U_ij q̇_j r on the thesis arm, i = 1..3; error at the "
+        "point r = scara_pin.audit.EVIDENCE_POINT of every link",
+        "symbolic",
+        error=0.484906394901511,
+        unit="m/s",
+    ),
+    Erratum(
+        "2.24-derivative",
+        "(2.24)",
+        "∂T_i^{i-1}/∂θ_i, entry (4,4)",
+        "1",
+        "0 (the derivative of the constant 1)",
+        "symbolic: vs ∂/∂θ of the standard DH link; (2.24)'s other entries are the standard form's "
+        "derivative, not that of the (2.23) it differentiates",
+        "symbolic",
+        error=1.0,
+        unit="-",
+    ),
+    Erratum(
+        "2.27-cases",
+        "(2.27)",
+        "∂T_i^0/∂q_j, left-hand side and zero case",
+        "∂T_1^0/∂q_j = ... for j ≤ i; 0 for j ≥ 0",
+        "∂T_i^0/∂q_j = T_1^0 ... T_{j-1}^{j-2} Q_j T_j^{j-1} ... T_i^{i-1} for j ≤ i; 0 for j > i",
+        "symbolic: both cases evaluated on the thesis arm for i, j = 1..3 vs ∂T_i^0/∂q_j; 'j ≥ 0' "
+        "holds for every j and zeroes every U_ij",
+        "symbolic",
+        error=1.0,
+        unit="-",
+    ),
+    Erratum(
+        "2.28-U",
+        "(2.28)",
+        "movement-effect matrices U_ij",
+        "U_ij ≡ ∂T_i^0/∂q_i = T_j^0 Q_j T_i^{j-1} for j ≤ i; 0 for j ≥ i",
+        "U_ij ≡ ∂T_i^0/∂q_j = T_{j-1}^0 Q_j T_i^{j-1} for j ≤ i; 0 for j > i",
+        "symbolic: evaluated on the thesis arm for i, j = 1..3 vs ∂T_i^0/∂q_j; T_j^0 for T_{j-1}^0 is "
+        "wrong for every revolute joint (right for U_33 only), and 'j ≥ i' also zeroes U_ii",
+        "symbolic",
+        error=1.0,
+        unit="-",
+    ),
+    Erratum(
+        "2.33-Uijk",
+        "(2.33)",
+        "velocity-effect matrices U_ijk",
+        "T_{j-1}^0 Q_j T_{k-1}^{j-1} T_i^{k-1} for i ≥ k ≥ j; ...; 0 for i ≤ k or i ≤ k",
+        "T_{j-1}^0 Q_j T_{k-1}^{j-1} Q_k T_i^{k-1} for i ≥ k ≥ j; "
+        "T_{k-1}^0 Q_k T_{j-1}^{k-1} Q_j T_i^{j-1} for i ≥ j ≥ k; 0 for i < k or i < j",
+        "symbolic: every case evaluated on the thesis arm for i, j, k = 1..3 vs ∂²T_i^0/∂q_j∂q_k; the "
+        "first case lacks Q_k, and 'i ≤ k' also zeroes U_iji",
+        "symbolic",
+        error=1.3104793363115357,
+        unit="m",
+    ),
+    Erratum(
+        "2.41-sign",
+        "(2.41), (2.42)",
+        "potential energy",
+        "P_i = gᵀ r_ci m_i",
+        "P_i = -m_i gᵀ r_ci (g = (0, 0, -g0) points down, so P = Σ m_i g0 z_ci)",
+        "symbolic: the printed P of the thesis arm is -Σ m_i g0 z_ci; its gradient has the sign (A.46) "
+        "prints. error = |printed - derived| P at the evidence state",
+        "symbolic",
+        error=8.158758400000002,
+        unit="J",
     ),
     Erratum(
         "2.38-pseudo-inertia",
@@ -283,6 +419,76 @@ ERRATA: tuple[Erratum, ...] = (
         unit="m",
     ),
     Erratum(
+        "A.21-U21",
+        "(A.21)",
+        "U_21, entries (1,4), (2,2), (2,4)",
+        "(1,4) = -l12 C12 - l1 S1; (2,2) = S12; (2,4) = l12 C12 + l1 C1",
+        "(1,4) = -l2 S12 - l1 S1; (2,2) = -S12; (2,4) = l2 C12 + l1 C1",
+        "symbolic: vs ∂T_2^0/∂θ1; (2,4) is right when l12 is read as l2 (the audit reports 'l12 = l2'), "
+        "(1,4) and (2,2) are not; error with l12 = l2",
+        "symbolic",
+        error=1.994989973208109,
+        unit="m",
+    ),
+    Erratum(
+        "A.21-symmetry",
+        "(A.21)-(A.23)",
+        "U_12, U_13, U_23",
+        "U_12 = U_21, U_13 = U_31, U_23 = U_32",
+        "U_12 = U_13 = U_23 = 0 (∂T_i^0/∂q_j = 0 for j > i, (2.28)); the printed matrices are U_21, U_31, U_32",
+        "symbolic: the printed matrices vs ∂T_1^0/∂θ2, ∂T_1^0/∂d3, ∂T_2^0/∂d3 of the thesis arm",
+        "symbolic",
+        error=0.9974949866040544,
+        unit="-",
+    ),
+    Erratum(
+        "A.24-U111",
+        "(A.24)",
+        "U_111, entry (2,2)",
+        "C1",
+        "-C1 (U_111 = Q1 Q1 T_1^0, as (A.24) itself states)",
+        "symbolic: vs ∂²T_1^0/∂θ1²; the printed product Q1 Q1 T_1^0 is right",
+        "symbolic",
+        error=1.8421219880057702,
+        unit="-",
+    ),
+    Erratum(
+        "A.29-U312",
+        "(A.29)",
+        "U_312 as a product",
+        "U_312 = Q1 T_2^0 Q2 T_3^1",
+        "U_312 = Q1 T_1^0 Q2 T_3^1 (the printed matrix is right)",
+        "symbolic: the printed product evaluated on the thesis arm vs ∂²T_3^0/∂θ1∂θ2",
+        "symbolic",
+        error=0.9276259550366502,
+        unit="m",
+    ),
+    Erratum(
+        "A.31-U323",
+        "(A.31)",
+        "U_323",
+        "[[-C12, S12, 0, -l2 C12], [-S12, -C12, 0, -l2 S12], [0, 0, 0, 0], [0, 0, 0, 0]] = T_1^0 Q2 Q2 T_3^2",
+        "0: Q2 T_2^1 Q3 = 0 (the quill's stroke does not change how θ2 moves the frame); the first printed "
+        "product T_1^0 Q2 T_2^1 Q3 T_3^2 is right",
+        "symbolic: the printed matrix and second product vs ∂²T_3^0/∂θ2∂d3 = 0",
+        "symbolic",
+        error=0.9974949866040544,
+        unit="-",
+    ),
+    Erratum(
+        "A.34-index",
+        "(A.34), (A.35) (tagged (2.34), (2.35) in the source)",
+        "Christoffel symbols c_112, c_122, c_211, c_221",
+        "c_112 = c_121 = c_122 = -(½ m2 + m3) l1 l2 S2; c_211 = (½ m2 + m3) l1 l2 S2; the others 0",
+        "by (2.48): c_112 = (½ m2 + m3) l1 l2 S2; c_121 = c_211 = c_221 = -(½ m2 + m3) l1 l2 S2; c_122 = 0. "
+        "The printed values are (2.48)'s c_jki: the appendix puts the output index k first",
+        "symbolic: each printed c_ijk vs ½ (∂d_kj/∂q_i + ∂d_ki/∂q_j - ∂d_ij/∂q_k) of the derived D; "
+        "relabelled c_kij -> c_ijk, all 27 agree",
+        "symbolic",
+        error=0.6597162482854776,
+        unit="kg·m²",
+    ),
+    Erratum(
         "A.42-D11",
         "(A.42)",
         "D(q) entry (1,1)",
@@ -398,11 +604,27 @@ def _cell(text: str) -> str:
     return text.replace("|", "\\|")
 
 
+def _coverage_table() -> list[str]:
+    from .thesis_equations import COVERAGE
+
+    rows = ["| eq. | where | status | detail |", "|---|---|---|---|"]
+    rows += [f"| ({c.number}) | {c.where} | {c.status} | {_cell(c.detail)} |" for c in COVERAGE]
+    return rows
+
+
 def errata_summary_markdown() -> str:
     """Short table of :data:`ERRATA` (id, equation, printed → corrected), embedded in README."""
-    rows = ["| id | eq. | quantity | printed | corrected |", "|---|---|---|---|---|"]
+    kinds = ", ".join(f"{sum(e.kind == k for e in ERRATA)} {k}" for k in ("numeric", "symbolic", "derivation", "notation"))
+    rows = [
+        f"{len(ERRATA)} errata ({kinds}); {sum('symbolic' in e.evidence for e in ERRATA)} of them "
+        "audited symbolically (`scara-pin audit`).",
+        "",
+        "| id | eq. | quantity | printed | corrected | evidence |",
+        "|---|---|---|---|---|---|",
+    ]
     rows += [
-        f"| `{e.id}` | {e.equation} | {_cell(e.quantity)} | {_cell(e.printed)} | {_cell(e.corrected)} |"
+        f"| `{e.id}` | {e.equation} | {_cell(e.quantity)} | {_cell(e.printed)} | {_cell(e.corrected)} "
+        f"| {', '.join(e.evidence)} |"
         for e in ERRATA
     ]
     return "\n".join(rows) + "\n"
@@ -422,9 +644,19 @@ def errata_markdown() -> str:
         "Kinds: **numeric** — `scara_pin.closed_form` implements the printed form (`printed=True`) and "
         "`scara_pin.cross_check` verifies it deviates from Pinocchio exactly at the listed entries; "
         "**derivation** — an intermediate line, evaluated by the stated formula; "
-        "**notation** — no numeric content.",
+        "**notation** — no numeric content; **symbolic** — found by the symbolic audit "
+        "(`scara-pin audit`, `scara_pin.audit`): printed − derived simplifies to non-zero, corrected − "
+        "derived to zero. Records of any kind list the printed objects audited symbolically.",
         "",
-        "Not audited entry by entry: the movement- and velocity-effect matrices U_ij, U_ijk (A.18)-(A.33).",
+        f"{len(ERRATA)} records; {sum(bool(e.symbolic) for e in ERRATA)} with symbolic evidence.",
+        "",
+        "## Coverage of chapter 2 and Appendix A",
+        "",
+        "Every equation number of chapter 2 (2.1-2.51) and Appendix A (A.1-A.46). *checked, correct*: "
+        "the printed object equals the SymPy derivation of the thesis arm (or of one generic DH link); "
+        "*erratum*: it differs, the record explains; *not checkable*: why.",
+        "",
+        *_coverage_table(),
         "",
     ]
     for e in ERRATA:
@@ -434,9 +666,11 @@ def errata_markdown() -> str:
             f"- **quantity**: {e.quantity}",
             f"- **printed**: {e.printed}",
             f"- **corrected**: {e.corrected}",
-            f"- **kind**: {e.kind}",
+            f"- **kind**: {e.kind}" + (f" (evidence: {', '.join(e.evidence)})" if len(e.evidence) > 1 else ""),
             f"- **found by**: {e.found_by}",
         ]
+        if e.symbolic:
+            out.append("- **audited symbolically**: " + "; ".join(e.symbolic))
         if e.checks:
             out.append("- **checked entries**: " + ", ".join(f"`{fn}{list(idx)}`" for fn, idx in e.checks))
         if e.hidden_when:

@@ -61,6 +61,7 @@ __all__ = [
     "thesis_symbols",
     "to_latex",
     "to_markdown",
+    "urdf_from_chain",
 ]
 
 Array = NDArray[np.float64]
@@ -349,6 +350,7 @@ class Derivation:
         self.qd = tuple(sp.Symbol(f"qd{i}", real=True) for i in range(1, n + 1))
         self.qdd = tuple(sp.Symbol(f"qdd{i}", real=True) for i in range(1, n + 1))
         self._simp: Callable[[Any], Any] = _simplify_matrix if simplified else sp.ImmutableMatrix
+        self._scalar: Callable[[Any], Any] = simplify if simplified else sp.sympify
 
     @property
     def n(self) -> int:
@@ -455,7 +457,7 @@ class Derivation:
         """c_ijk = ½ (∂d_kj/∂q_i + ∂d_ki/∂q_j - ∂d_ij/∂q_k), eq. (2.48), 1-based."""
         D, q = self.D, self.q
         return {
-            (i, j, k): simplify(
+            (i, j, k): self._scalar(
                 (
                     D[k - 1, j - 1].diff(q[i - 1])
                     + D[k - 1, i - 1].diff(q[j - 1])
@@ -491,7 +493,7 @@ class Derivation:
     def potential(self) -> Any:
         """Potential energy P = -Σ m_i gᵀ r_ci (eq. 2.41-2.42 corrected) in [J]."""
         g = sp.Matrix(self.chain.gravity)
-        return simplify(
+        return self._scalar(
             -sum(
                 (
                     link.mass * (g.T * p)[0, 0]
@@ -780,7 +782,7 @@ def _hidden_when(diff: Any, variables: set[Any], ones: set[Any]) -> tuple[str, .
         return found
     pairs = []
     for (n1, s1), (n2, s2) in itertools.combinations(single, 2):
-        if set(s1) & set(s2):
+        if set(s1) & set(s2) or set(s1.values()) & set(s2) or set(s2.values()) & set(s1):
             continue
         if is_zero(diff.xreplace(s1).xreplace(s2)):
             pairs.append(f"{n1}, {n2}")
@@ -874,3 +876,84 @@ def to_markdown(value: Any, name: str | None = None) -> str:
         for r in range(v.rows)
     ]
     return title + "\n".join([head, sep, *rows]) + "\n"
+
+
+# --------------------------------------------------------------------------------------------
+# URDF of a chain, for cross-checks against Pinocchio.
+
+
+def _number(value: Any, values: Mapping[str, float], what: str) -> float:
+    expr = sp.sympify(value)
+    expr = expr.xreplace({s: sp.Float(values[s.name]) for s in expr.free_symbols if s.name in values})
+    try:
+        return float(expr)
+    except TypeError as e:
+        raise ParameterError(f"{what} = {value} needs values for {sorted(map(str, expr.free_symbols))}") from e
+
+
+def _fmt(x: float) -> str:
+    return repr(float(x))
+
+
+def urdf_from_chain(chain: SerialChain, values: Mapping[str, float], *, name: str = "dh_chain") -> str:
+    """URDF text of ``chain`` with its symbols set to ``values`` (by symbol name).
+
+    One URDF link per DH link, placed at its joint axis, joint axes +z: for the standard
+    convention joint i's origin in link i-1 is Dx(a_{i-1}) Rx(α_{i-1}) Rz(θ_i) Dz(d_i) and link
+    i's inertia, given in DH frame i, is moved by Dx(a_i) Rx(α_i); for the modified convention
+    link i is DH frame i and joint i's origin is Rx(α_{i-1}) Dx(a_{i-1}) Rz(θ_i) Dz(d_i). Joint
+    limits are wide and effort/velocity large: the file is for dynamics cross-checks (drives,
+    friction and gravity are not URDF data; set them in the Pinocchio model).
+
+    Raises
+    ------
+    ParameterError
+        If a symbol of the chain has no value.
+    """
+    rpy_of = _rpy
+    parts = [f'<robot name="{name}">', '  <link name="link0"/>']
+    prev = sp.eye(4)  # placement of frame i-1 (DH) in URDF link i-1
+    for i, (row, link) in enumerate(zip(chain.rows, chain.links, strict=True), start=1):
+        theta, d = _number(row.theta, values, "theta"), _number(row.d, values, "d")
+        a, alpha = _number(row.a, values, "a"), _number(row.alpha, values, "alpha")
+        if chain.convention == "standard":
+            origin = np.asarray(prev * _rz(theta) * _trans(z=d), dtype=float)
+            to_dh = np.asarray(_trans(x=a) * _rx(alpha), dtype=float)
+            prev = _trans(x=a) * _rx(alpha)
+        else:
+            origin = np.asarray(_rx(alpha) * _trans(x=a) * _rz(theta) * _trans(z=d), dtype=float)
+            to_dh = np.eye(4)
+        com = to_dh @ np.array([*(_number(c, values, "com") for c in link.com), 1.0])
+        inertia = [[_number(link.inertia[r, c], values, "inertia") for c in range(3)] for r in range(3)]
+        kind = "revolute" if row.joint == "revolute" else "prismatic"
+        x, y, z = origin[:3, 3]
+        parts += [
+            f'  <link name="link{i}">',
+            "    <inertial>",
+            f'      <origin xyz="{_fmt(com[0])} {_fmt(com[1])} {_fmt(com[2])}" rpy="{rpy_of(to_dh[:3, :3])}"/>',
+            f'      <mass value="{_fmt(_number(link.mass, values, "mass"))}"/>',
+            f'      <inertia ixx="{_fmt(inertia[0][0])}" ixy="{_fmt(inertia[0][1])}" ixz="{_fmt(inertia[0][2])}" '
+            f'iyy="{_fmt(inertia[1][1])}" iyz="{_fmt(inertia[1][2])}" izz="{_fmt(inertia[2][2])}"/>',
+            "    </inertial>",
+            "  </link>",
+            f'  <joint name="joint{i}" type="{kind}">',
+            f'    <parent link="link{i - 1}"/>',
+            f'    <child link="link{i}"/>',
+            f'    <origin xyz="{_fmt(x)} {_fmt(y)} {_fmt(z)}" rpy="{rpy_of(origin[:3, :3])}"/>',
+            '    <axis xyz="0 0 1"/>',
+            '    <limit lower="-1000" upper="1000" effort="1e9" velocity="1e9"/>',
+            "  </joint>",
+        ]
+    parts.append("</robot>")
+    return "\n".join(parts) + "\n"
+
+
+def _rpy(R: Any) -> str:
+    """URDF roll-pitch-yaw (R = Rz(y) Ry(p) Rx(r)) of a rotation matrix."""
+    R = np.asarray(R, dtype=float)
+    pitch = float(np.arcsin(-np.clip(R[2, 0], -1.0, 1.0)))
+    if abs(abs(R[2, 0]) - 1.0) < 1e-12:
+        roll, yaw = 0.0, float(np.arctan2(-R[0, 1], R[1, 1]))
+    else:
+        roll, yaw = float(np.arctan2(R[2, 1], R[2, 2])), float(np.arctan2(R[1, 0], R[0, 0]))
+    return f"{_fmt(roll)} {_fmt(pitch)} {_fmt(yaw)}"

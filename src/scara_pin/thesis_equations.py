@@ -30,6 +30,7 @@ from typing import Literal
 __all__ = [
     "COVERAGE",
     "EQUATIONS",
+    "NOTATION_ERRATA",
     "NOT_CHECKABLE",
     "OCR_READINGS",
     "SOURCE_TAGS",
@@ -230,10 +231,10 @@ EQUATIONS: tuple[PrintedEquation, ...] = (
         "∂T_i^0/∂q_j",
         "cases",
         "U",
-        "j <= i: T(0,j-1) Q(j) T(j-1,j) T(i-1,i) | j >= 0: 0",
+        "j <= i: T(0,j-1) Q(j) T(j-1,i) | j >= 0: 0",
         corrected={"*": "j <= i: T(0,j-1) Q(j) T(j-1,i) | j > i: 0"},
         errata={"*": "2.27-cases"},
-        note="the printed product keeps only T_j^{j-1} and T_i^{i-1} after Q_j",
+        note="the product read with the ellipsis its layout implies, Q_j T_j^{j-1} ... T_i^{i-1}",
     ),
     PrintedEquation(
         "2.28",
@@ -742,11 +743,16 @@ class Coverage:
     detail: str
 
 
+NOTATION_ERRATA: Mapping[str, str] = {
+    "2.10": "2.10-argument",
+    "2.49": "2.49-velocity",
+}
+"""Numbers whose erratum is typographic (no symbolic content), by erratum id."""
+
 NOT_CHECKABLE: Mapping[str, str] = {
     "2.5": "definition: names the blocks R and P of (2.4)",
     "2.6": "prose: θ_k = f(x, y, z, α, γ, φ) states that an inverse exists, no formula",
     "2.9": "problem statement: T_i^0(q) = H is solved in (A.12)-(A.17)",
-    "2.10": "definition of the chain as (2.3); its argument T_i^{i-1}(q_2) should read (q_i) (2.10-argument)",
     "2.11": "problem statement: the twelve entry equations of (2.9)",
     "2.13": "definition: L = K - P",
     "2.17": "definition of the homogeneous point r_i^i (printed as a row vector) and r_i^0 = T_i^0 r_i^i",
@@ -792,9 +798,9 @@ def _coverage() -> tuple[Coverage, ...]:
         if number in ("2.25", "A.36"):
             where += " (number not printed: identified by position)"
         if number in _APPENDIX_RETAGS.values():
-            where += f" (tagged ({[k for k, v in _APPENDIX_RETAGS.items() if v == number][0]}))"
+            where += f" (tagged ({next(k for k, v in _APPENDIX_RETAGS.items() if v == number)}))"
         eqs = checked.get(number, [])
-        ids = sorted({i for e in eqs for i in e.errata.values()})
+        ids = sorted({i for e in eqs for i in e.errata.values()} | set(NOTATION_ERRATA.get(number, "").split()))
         if number in NOT_CHECKABLE:
             status, detail = "not checkable", NOT_CHECKABLE[number]
         elif ids:
