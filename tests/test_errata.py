@@ -28,7 +28,7 @@ def test_records_are_well_formed() -> None:
     fields = {f.name for f in dataclasses.fields(ScaraParameters)}
     for e in ERRATA:
         assert e.printed and e.corrected and e.found_by and e.equation
-        assert e.kind in ("numeric", "derivation", "notation")
+        assert e.kind in ("numeric", "derivation", "notation", "symbolic")
         assert (e.error is None) == (e.kind == "notation"), e.id
         assert bool(e.checks) == (e.kind == "numeric"), e.id
         for fn, _ in e.checks:

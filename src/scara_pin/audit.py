@@ -16,7 +16,9 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
-from typing import Any
+from typing import Any, cast
+
+import sympy as sp
 
 from .errata import ERRATA, EVIDENCE_Q, EVIDENCE_V
 from .exceptions import ParameterError
@@ -32,7 +34,6 @@ from .symbolic import (
     derive,
     dh_matrix,
     simplify,
-    sp,
     thesis_chain,
     thesis_symbols,
 )
@@ -56,7 +57,7 @@ EVIDENCE_LINK = {"th": 0.4, "d": 0.27, "a": 0.45, "al": 0.3}
 
 @cache
 def thesis_derivation() -> Derivation:
-    """The symbolic model of the thesis arm (:func:`scara_pin.symbolic.thesis_chain`), cached."""
+    """Return the symbolic model of the thesis arm (:func:`scara_pin.symbolic.thesis_chain`), cached."""
     return derive(thesis_chain())
 
 
@@ -162,9 +163,9 @@ def _thesis_derived(key: str) -> Any:
         if name == "J":
             return d.pseudo_inertia[idx[0] - 1]
         if name == "U":
-            return d.U[idx]
+            return d.U[cast(tuple[int, int], idx)]
         if name == "U3":
-            return d.U3[idx]
+            return d.U3[cast(tuple[int, int, int], idx)]
         if name == "c":
             return sp.Matrix(3, 3, lambda j, k: d.christoffel[idx[0], j + 1, k + 1])
     table: dict[str, Callable[[], Any]] = {
@@ -182,15 +183,17 @@ def _thesis_derived(key: str) -> Any:
     return table[key]()
 
 
-_ALLOWED = (ast.Expression, ast.Compare, ast.BoolOp, ast.Name, ast.Constant, ast.Load, ast.Or, ast.And)
-_ALLOWED += (ast.LtE, ast.GtE, ast.Lt, ast.Gt, ast.Eq, ast.BinOp, ast.Sub, ast.Add)
+_ALLOWED: tuple[type[ast.AST], ...] = (
+    *(ast.Expression, ast.Compare, ast.BoolOp, ast.Name, ast.Constant, ast.Load, ast.Or, ast.And),
+    *(ast.LtE, ast.GtE, ast.Lt, ast.Gt, ast.Eq, ast.BinOp, ast.Sub, ast.Add),
+)
 
 
 def _condition(text: str, values: dict[str, int]) -> bool:
     tree = ast.parse(text.strip(), mode="eval")
     if not all(isinstance(n, _ALLOWED) for n in ast.walk(tree)):
         raise ParameterError(f"condition {text!r} uses more than comparisons of i, j, k")
-    return bool(eval(compile(tree, "<condition>", "eval"), {"__builtins__": {}}, values))  # noqa: S307
+    return bool(eval(compile(tree, "<condition>", "eval"), {"__builtins__": {}}, values))
 
 
 def _product(text: str, values: dict[str, int]) -> Any:
@@ -214,7 +217,7 @@ def _eval_index(text: str, values: dict[str, int]) -> int:
     tree = ast.parse(text.strip(), mode="eval")
     if not all(isinstance(n, _ALLOWED) for n in ast.walk(tree)):
         raise ParameterError(f"index {text!r} is not arithmetic of i, j, k")
-    return int(eval(compile(tree, "<index>", "eval"), {"__builtins__": {}}, values))  # noqa: S307
+    return int(eval(compile(tree, "<index>", "eval"), {"__builtins__": {}}, values))
 
 
 def _matrix_entry(index: tuple[int, ...], printed: Any, derived: Any) -> EntryComparison:
@@ -260,10 +263,7 @@ class AuditItem:
     def passed(self) -> bool:
         """Exactly the listed entries differ (any, for ``"*"``) and the corrected form holds."""
         found = set(self.comparison.differing)
-        if "*" in self.expected:
-            ok = bool(found)
-        else:
-            ok = found == self.expected
+        ok = bool(found) if "*" in self.expected else found == self.expected
         return ok and (self.corrected is None or self.corrected.equal)
 
 
@@ -440,7 +440,8 @@ def _audit_item(eq: PrintedEquation) -> AuditItem:
     corrected = None
     if eq.corrected:
         fixed = sp.Matrix(printed) if isinstance(printed, sp.MatrixBase) else printed
-        for (r, c), text in eq.corrected.items():  # type: ignore[misc]
+        for key, text in eq.corrected.items():
+            r, c = cast(tuple[int, int], key)
             fixed[r - 1, c - 1] = sp.sympify(text, locals=names)
         corrected = compare(fixed, derived, variables=variables)
     return AuditItem(eq, cmp, corrected)
@@ -518,8 +519,23 @@ class AuditReport:
         }
 
 
-def audit() -> AuditReport:
-    """Audit every printed equation of chapter 2 and Appendix A (see the module docstring)."""
+def audit(equations: tuple[PrintedEquation, ...] | None = None) -> AuditReport:
+    """Audit printed equations against the derivation (see the module docstring).
+
+    Parameters
+    ----------
+    equations : tuple of PrintedEquation, optional
+        Default: every printed object of chapter 2 and Appendix A,
+        :data:`scara_pin.thesis_equations.EQUATIONS` (that report is cached: the data and
+        the derivation are immutable). Pass your own entries to audit them the same way.
+    """
+    if equations is None:
+        return _thesis_audit()
+    return AuditReport(tuple(_audit_item(eq) for eq in equations))
+
+
+@cache
+def _thesis_audit() -> AuditReport:
     return AuditReport(tuple(_audit_item(eq) for eq in EQUATIONS))
 
 

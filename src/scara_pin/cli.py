@@ -12,6 +12,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
+from .cli_audit import add_command as add_audit_command
 from .cli_sweep import add_commands
 from .control import CONTROLLERS
 from .exceptions import ParameterError, ScaraPinError, ViewerError
@@ -219,6 +220,7 @@ def _parser() -> argparse.ArgumentParser:
     err = sub.add_parser("errata", help="list the thesis errata")
     err.add_argument("--markdown", action="store_true", help="print the full Markdown document")
     err.set_defaults(func=_errata)
+    add_audit_command(sub)
     return parser
 
 

@@ -435,7 +435,8 @@ ERRATA: tuple[Erratum, ...] = (
         "(A.21)-(A.23)",
         "U_12, U_13, U_23",
         "U_12 = U_21, U_13 = U_31, U_23 = U_32",
-        "U_12 = U_13 = U_23 = 0 (∂T_i^0/∂q_j = 0 for j > i, (2.28)); the printed matrices are U_21, U_31, U_32",
+        "U_12 = U_13 = U_23 = 0 (∂T_i^0/∂q_j = 0 for j > i, (2.28)); "
+        "the printed matrices are U_21, U_31, U_32",
         "symbolic: the printed matrices vs ∂T_1^0/∂θ2, ∂T_1^0/∂d3, ∂T_2^0/∂d3 of the thesis arm",
         "symbolic",
         error=0.9974949866040544,
@@ -614,7 +615,9 @@ def _coverage_table() -> list[str]:
 
 def errata_summary_markdown() -> str:
     """Short table of :data:`ERRATA` (id, equation, printed → corrected), embedded in README."""
-    kinds = ", ".join(f"{sum(e.kind == k for e in ERRATA)} {k}" for k in ("numeric", "symbolic", "derivation", "notation"))
+    kinds = ", ".join(
+        f"{sum(e.kind == k for e in ERRATA)} {k}" for k in ("numeric", "symbolic", "derivation", "notation")
+    )
     rows = [
         f"{len(ERRATA)} errata ({kinds}); {sum('symbolic' in e.evidence for e in ERRATA)} of them "
         "audited symbolically (`scara-pin audit`).",
@@ -666,7 +669,8 @@ def errata_markdown() -> str:
             f"- **quantity**: {e.quantity}",
             f"- **printed**: {e.printed}",
             f"- **corrected**: {e.corrected}",
-            f"- **kind**: {e.kind}" + (f" (evidence: {', '.join(e.evidence)})" if len(e.evidence) > 1 else ""),
+            f"- **kind**: {e.kind}"
+            + (f" (evidence: {', '.join(e.evidence)})" if len(e.evidence) > 1 else ""),
             f"- **found by**: {e.found_by}",
         ]
         if e.symbolic:

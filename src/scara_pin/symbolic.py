@@ -47,6 +47,8 @@ except ImportError as e:  # pragma: no cover - exercised only without the extra
     ) from e
 
 __all__ = [
+    "Q_PRISMATIC",
+    "Q_REVOLUTE",
     "Comparison",
     "DHRow",
     "Derivation",
@@ -55,6 +57,7 @@ __all__ = [
     "SerialChain",
     "compare",
     "derive",
+    "dh_matrix",
     "is_zero",
     "simplify",
     "thesis_chain",
@@ -249,7 +252,7 @@ def _canonical(expr: Any) -> Any:
 
 
 def _numerically_nonzero(expr: Any) -> bool:
-    """True if ``expr`` is visibly non-zero at a fixed pseudo-random point (a proof of ≠ 0)."""
+    """Return True if ``expr`` is visibly non-zero at a fixed pseudo-random point (a proof of ≠ 0)."""
     free = sorted(expr.free_symbols, key=lambda s: s.name)
     rng = np.random.default_rng(1234)
     point = {s: sp.Float(rng.uniform(0.3, 1.3)) for s in free}
@@ -888,7 +891,9 @@ def _number(value: Any, values: Mapping[str, float], what: str) -> float:
     try:
         return float(expr)
     except TypeError as e:
-        raise ParameterError(f"{what} = {value} needs values for {sorted(map(str, expr.free_symbols))}") from e
+        raise ParameterError(
+            f"{what} = {value} needs values for {sorted(map(str, expr.free_symbols))}"
+        ) from e
 
 
 def _fmt(x: float) -> str:
@@ -930,10 +935,12 @@ def urdf_from_chain(chain: SerialChain, values: Mapping[str, float], *, name: st
         parts += [
             f'  <link name="link{i}">',
             "    <inertial>",
-            f'      <origin xyz="{_fmt(com[0])} {_fmt(com[1])} {_fmt(com[2])}" rpy="{rpy_of(to_dh[:3, :3])}"/>',
+            f'      <origin xyz="{_fmt(com[0])} {_fmt(com[1])} {_fmt(com[2])}" '
+            f'rpy="{rpy_of(to_dh[:3, :3])}"/>',
             f'      <mass value="{_fmt(_number(link.mass, values, "mass"))}"/>',
-            f'      <inertia ixx="{_fmt(inertia[0][0])}" ixy="{_fmt(inertia[0][1])}" ixz="{_fmt(inertia[0][2])}" '
-            f'iyy="{_fmt(inertia[1][1])}" iyz="{_fmt(inertia[1][2])}" izz="{_fmt(inertia[2][2])}"/>',
+            f'      <inertia ixx="{_fmt(inertia[0][0])}" ixy="{_fmt(inertia[0][1])}" '
+            f'ixz="{_fmt(inertia[0][2])}" iyy="{_fmt(inertia[1][1])}" iyz="{_fmt(inertia[1][2])}" '
+            f'izz="{_fmt(inertia[2][2])}"/>',
             "    </inertial>",
             "  </link>",
             f'  <joint name="joint{i}" type="{kind}">',

@@ -253,8 +253,8 @@ EQUATIONS: tuple[PrintedEquation, ...] = (
         "i >= k >= j: T(0,j-1) Q(j) T(j-1,k-1) T(k-1,i) | i >= j >= k: T(0,k-1) Q(k) T(k-1,j-1) Q(j) T(j-1,i)"
         " | i <= k or i <= k: 0",
         corrected={
-            "*": "i >= k >= j: T(0,j-1) Q(j) T(j-1,k-1) Q(k) T(k-1,i) | i >= j >= k: T(0,k-1) Q(k) T(k-1,j-1) "
-            "Q(j) T(j-1,i) | i < k or i < j: 0"
+            "*": "i >= k >= j: T(0,j-1) Q(j) T(j-1,k-1) Q(k) T(k-1,i) "
+            "| i >= j >= k: T(0,k-1) Q(k) T(k-1,j-1) Q(j) T(j-1,i) | i < k or i < j: 0"
         },
         errata={"*": "2.33-Uijk"},
     ),
@@ -622,7 +622,8 @@ EQUATIONS: tuple[PrintedEquation, ...] = (
         "D(q) + J",
         "matrix",
         "DJ",
-        "1/3*m1*l1**2 + 1/3*m2*l2**2 + m2*l1**2 + m2*l1*l2*C2 + m2*l2**2 + 2*m3*l1*l2*C2 + m3*l1**2 + N1**2*J1, "
+        "1/3*m1*l1**2 + 1/3*m2*l2**2 + m2*l1**2 + m2*l1*l2*C2 + m2*l2**2 + 2*m3*l1*l2*C2 + m3*l1**2 "
+        "+ N1**2*J1, "
         "1/3*m2*l2**2 + 1/2*m2*l1*l2*C2 + m3*l2**2 + m3*l1*l2*C2, 0; "
         "1/3*m2*l2**2 + 1/2*m2*l1*l2*C2 + m3*l2**2 + m3*l2*l2*C2, 1/3*m2*l2**2 + m3*l2**2 + N2**2*J2, 0; "
         "0, 0, m3 + N3**2*J3",
@@ -800,7 +801,9 @@ def _coverage() -> tuple[Coverage, ...]:
         if number in _APPENDIX_RETAGS.values():
             where += f" (tagged ({next(k for k, v in _APPENDIX_RETAGS.items() if v == number)}))"
         eqs = checked.get(number, [])
-        ids = sorted({i for e in eqs for i in e.errata.values()} | set(NOTATION_ERRATA.get(number, "").split()))
+        ids = sorted(
+            {i for e in eqs for i in e.errata.values()} | set(NOTATION_ERRATA.get(number, "").split())
+        )
         if number in NOT_CHECKABLE:
             status, detail = "not checkable", NOT_CHECKABLE[number]
         elif ids:
