@@ -729,6 +729,24 @@ class Comparison:
         """1-based indices of the entries that differ."""
         return tuple(e.index for e in self.entries if not e.zero)
 
+    def _rebuild(self, attr: str) -> Any:
+        idx = [e.index for e in self.entries]
+        if not idx or len(idx[0]) != 2:
+            return getattr(self.entries[0], attr) if len(self.entries) == 1 else None
+        rows, cols = max(i[0] for i in idx), max(i[1] for i in idx)
+        values = {e.index: getattr(e, attr) for e in self.entries}
+        return sp.Matrix(rows, cols, lambda r, c: values[r + 1, c + 1])
+
+    @property
+    def printed(self) -> Any:
+        """The printed matrix (or scalar) rebuilt from the entries."""
+        return self._rebuild("printed")
+
+    @property
+    def derived(self) -> Any:
+        """The derived matrix (or scalar) rebuilt from the entries."""
+        return self._rebuild("derived")
+
     def __getitem__(self, index: Index) -> EntryComparison:
         for e in self.entries:
             if e.index == tuple(index):
