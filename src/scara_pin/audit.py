@@ -143,6 +143,11 @@ def _thesis_names() -> dict[str, Any]:
 
 
 def _parse(text: str, names: dict[str, Any]) -> Any:
+    if "||" in text:
+        out = sp.eye(4)
+        for factor in text.split("||"):
+            out = out * _parse(factor, names)
+        return out
     rows = [[sp.sympify(e.strip(), locals=names) for e in row.split(",")] for row in text.split(";")]
     if len(rows) == 1 and len(rows[0]) == 1:
         return rows[0][0]

@@ -454,6 +454,15 @@ ERRATA: tuple[Erratum, ...] = (
         unit="-",
     ),
     Erratum(
+        "A.28-index",
+        "(A.28)",
+        "U_222 as a product",
+        "U_222 = T_1^0 Q1 Q2 T_2^1",
+        "U_222 = T_1^0 Q2 Q2 T_2^1 (equal in value: Q1 = Q2 for two revolute joints)",
+        "inspection; the audit confirms the printed product has the derived value",
+        "notation",
+    ),
+    Erratum(
         "A.29-U312",
         "(A.29)",
         "U_312 as a product",

@@ -9,6 +9,7 @@ derivation of the thesis arm (or of one generic DH link for chapter 2's general 
   (rotor inertia), f1-f6 (friction, A.45), sgn(·); for the generic link Cth = cos θ_i,
   Sal = sin α_{i-1}, a, d. Symbols the OCR of the source garbled are entered as printed
   and read by :data:`OCR_READINGS` (each reading is named in the coverage table).
+  A product of printed matrices is written with ``||`` between the factors.
 - ``kind="formula"``: a product of T(a, b) = T_b^a and Q(k) (eqs. 2.27-2.33), evaluated
   on the thesis arm; ``cases`` formulas read ``condition: product | condition: product``.
 - ``kind="identity"``: a relation between derived quantities whose printed form is coded
@@ -99,9 +100,12 @@ EQUATIONS: tuple[PrintedEquation, ...] = (
         "Rx(α) Dx(a) Rz(θ) Dz(d), the four printed factors multiplied",
         "matrix",
         "link_mod",
-        "Cth, -Sth, 0, a; Sth*Cal, Cth*Cal, -Sal, -Sal*d; Sth*Sal, Cth*Sal, Cal, Cal*d; 0, 0, 0, 1",
+        "1, 0, 0, 0; 0, Cal, -Sal, 0; 0, Sal, Cal, 0; 0, 0, 0, 1"
+        " || 1, 0, 0, a; 0, 1, 0, 0; 0, 0, 1, 0; 0, 0, 0, 1"
+        " || Cth, -Sth, 0, 0; Sth, Cth, 0, 0; 0, 0, 1, 0; 0, 0, 0, 1"
+        " || 1, 0, 0, 0; 0, 1, 0, 0; 0, 0, 1, d; 0, 0, 0, 1",
         context="link",
-        note="the product of the four printed factors, computed; equal to (2.2) (modified DH)",
+        note="'||' separates the printed factors, multiplied in order; the product is (2.2) (modified DH)",
     ),
     PrintedEquation(
         "2.2",
@@ -460,7 +464,7 @@ EQUATIONS: tuple[PrintedEquation, ...] = (
         "formula",
         "U3[2,2,2]",
         "T(0,1) Q(1) Q(2) T(1,2)",
-        note="Q1 for Q2: both joints revolute, Q1 = Q2, so the slip has no value",
+        note="Q1 for Q2 (notation erratum A.28-index): both joints revolute, Q1 = Q2, so it has no value",
     ),
     PrintedEquation(
         "A.29",
@@ -747,6 +751,7 @@ class Coverage:
 NOTATION_ERRATA: Mapping[str, str] = {
     "2.10": "2.10-argument",
     "2.49": "2.49-velocity",
+    "A.28": "A.28-index",
 }
 """Numbers whose erratum is typographic (no symbolic content), by erratum id."""
 
