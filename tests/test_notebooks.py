@@ -9,8 +9,8 @@ Time budget: all six together ≤ 90 s on the 2-core reference machine, measured
 (01 ≈ 5 s, 02 ≈ 4 s, 03 ≈ 7 s, 04 ≈ 15 s with its 48-plant Monte-Carlo, 05 ≈ 3 s, 06 ≈ 28 s
 with its tuning run and Dask sweep, kernel start-up included; 07 ≈ 27 s, the symbolic
 audit). The limits enforced here leave room for a slow CI runner: CELL_TIMEOUT per cell and
-NOTEBOOK_BUDGET per notebook. The executions are marked ``slow`` (``pytest -m "not slow"`` skips them; the checks of the stored
-notebooks still run).
+NOTEBOOK_BUDGET per notebook. The executions are marked ``slow`` (``pytest -m "not slow"``
+skips them; the checks of the stored notebooks still run).
 
 Needs the test extra: nbclient, nbformat, ipykernel, pyfuzzylite for notebook 02, dask and
 scipy for notebook 06.
