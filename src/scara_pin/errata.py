@@ -17,8 +17,12 @@ printed objects of :data:`scara_pin.thesis_equations.EQUATIONS` that name it.
 
 ``error`` is the largest |printed - corrected| over ``checks`` at :data:`EVIDENCE_Q`,
 :data:`EVIDENCE_V` with :data:`scara_pin.parameters.GENERIC_PARAMETERS` (the IK entries are
-positions reached by the printed solution, in metres). ``hidden_when`` lists parameter
-equalities under which the slip vanishes numerically, e.g. the thesis's l1 = l2.
+positions reached by the printed solution, in metres); for ``"symbolic"`` records it is the
+largest |printed - derived| over the audited entries at the same state
+(:func:`scara_pin.audit.erratum_size`; generic DH link values
+:data:`scara_pin.audit.EVIDENCE_LINK` for chapter 2's general forms). ``hidden_when`` lists
+parameter equalities under which the slip vanishes numerically, e.g. the thesis's l1 = l2; the
+audit finds them symbolically (:func:`scara_pin.symbolic.compare`).
 """
 
 from __future__ import annotations

@@ -769,7 +769,8 @@ NOT_CHECKABLE: Mapping[str, str] = {
     "A.8": "number not printed: see A.7",
     "A.10": "definition: a general 3x3 matrix A",
     "A.11": "OCR artefact: the cofactor layout of A⁻¹ is scrambled beyond reading",
-    "A.16": "β = asin(l2 S2 / √(x² + y²)) is the definition of β; its use in (A.17) is audited",
+    "A.16": "definition of β = asin(l2 S2 / √(x² + y²)) (from (A.15), checked); its use in (A.17) is "
+    "audited, erratum A.17-theta1",
     "A.32": "OCR artefact: a zero matrix whose label and layout were lost (tagged (2.32) in the source); "
     "U_331 = U_332 = 0 in the derivation, consistent with either",
 }
