@@ -186,14 +186,17 @@ def test_pseudo_inertia_is_the_integral_of_r_r_transpose() -> None:
 
 
 def test_compare_names_the_hiding_equalities() -> None:
-    a, b, c = sp.symbols("a b c", positive=True)
+    a, b, c = sp.symbols("a1 a2 c", positive=True)
     t = sp.Symbol("q1", real=True)
     report = sy.compare(sp.Matrix([[a * sp.cos(t), b], [c, 0]]), sp.Matrix([[b * sp.cos(t), b], [c, 1]]))
     assert report.differing == ((1, 1), (2, 2))
-    assert report[1, 1].hidden_when == ("a = b",)
+    assert report[1, 1].hidden_when == ("a1 = a2",)
     assert report[2, 2].hidden_when == ()
-    assert "a = b" in report.markdown()
-    assert report.to_dict()["differing"][0]["hidden_when"] == ["a = b"]
+    assert "a1 = a2" in report.markdown()
+    assert report.to_dict()["differing"][0]["hidden_when"] == ["a1 = a2"]
+    assert sy.compare(a * c, c * b)[()].hidden_when == ("a1 = a2",)  # c = a1: different kinds, not tried
+    x = sp.Symbol("x", real=True)  # may be zero
+    assert sy.compare(x * sp.cos(t), 0)[()].hidden_when == ("x = 0",)
     n = sp.Symbol("N", positive=True)
     assert sy.compare(n**2 * a, a, ones=[n])[()].hidden_when == ("N = 1",)
     with pytest.raises(ParameterError, match="same shape"):

@@ -787,7 +787,8 @@ def _hiding_candidates(expr: Any, variables: set[Any], ones: set[Any]) -> list[t
     syms = sorted(expr.free_symbols - variables, key=lambda s: s.name)
     out: list[tuple[str, dict[Any, Any]]] = []
     for a, b in itertools.combinations(syms, 2):
-        out.append((f"{a} = {b}", {a: b}))
+        if a.name.rstrip("0123456789") == b.name.rstrip("0123456789"):  # same kind: l1 = l2, m2 = m3
+            out.append((f"{a} = {b}", {a: b}))
     for s in syms:
         if not s.is_positive:
             out.append((f"{s} = 0", {s: sp.Integer(0)}))
@@ -847,8 +848,9 @@ def compare(
     -------
     Comparison
         For each entry: zero or not, the simplified difference and the parameter equalities
-        hiding it (pairs ``a = b``; ``s = 0`` for symbols not declared positive; ``s = 1`` for
-        ``ones``), a single equality when one suffices, else pairs of them.
+        hiding it (pairs ``a = b`` of symbols with the same name stem, such as l1 = l2 or
+        m2 = m3; ``s = 0`` for symbols not declared positive; ``s = 1`` for ``ones``), a single
+        equality when one suffices, else pairs of them.
 
     Raises
     ------
