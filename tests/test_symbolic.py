@@ -207,6 +207,7 @@ def test_simplify_folds_angle_sums_and_is_zero_is_exact() -> None:
     q1, q2 = sp.symbols("q1 q2", real=True)
     e = sp.cos(q1) * sp.cos(q2) - sp.sin(q1) * sp.sin(q2)
     assert sy.simplify(e) == sp.cos(q1 + q2)
+    assert sy.simplify(sp.Matrix([[e, 2 * e]])) == sp.Matrix([[sp.cos(q1 + q2), 2 * sp.cos(q1 + q2)]])
     assert sy.is_zero(sp.sin(q1) ** 2 + sp.cos(q1) ** 2 - 1)
     assert not sy.is_zero(sp.sin(q1) ** 2 - sp.cos(q1) ** 2)
 

@@ -269,17 +269,22 @@ def _polynomial_trig(expr: Any) -> bool:
     )
 
 
-@cache
 def simplify(expr: Any) -> Any:
-    """Readable simplified form of a scalar expression (cached): trig sums folded, factored.
+    """Readable simplified form of an expression or matrix (cached): trig sums folded, factored.
 
     Parameters
     ----------
-    expr : sympy expression
-        Any scalar expression; sin/cos of the joint angles are folded back into C12, S12 form.
-        Expressions with roots or inverse trigonometric functions are only expanded.
+    expr : sympy expression or matrix
+        sin/cos of the joint angles are folded back into C12, S12 form; expressions with roots
+        or inverse trigonometric functions are only expanded. Matrices entry by entry.
     """
-    expr = sp.sympify(expr)
+    if isinstance(expr, sp.MatrixBase):
+        return sp.ImmutableMatrix(expr.shape[0], expr.shape[1], [_simplify_scalar(x) for x in expr])
+    return _simplify_scalar(sp.sympify(expr))
+
+
+@cache
+def _simplify_scalar(expr: Any) -> Any:
     if not _polynomial_trig(expr):
         return expr if _numerically_nonzero(expr) else _canonical(expr)
     e = _canonical(expr)
@@ -302,7 +307,7 @@ def is_zero(expr: Any) -> bool:
 
 
 def _simplify_matrix(m: Any) -> Any:
-    return sp.ImmutableMatrix(m.shape[0], m.shape[1], [simplify(x) for x in m])
+    return sp.ImmutableMatrix(m.shape[0], m.shape[1], [_simplify_scalar(sp.sympify(x)) for x in m])
 
 
 def _rz(t: Any) -> Any:
