@@ -111,11 +111,15 @@ def test_coverage_lists_every_equation_number_once() -> None:
 
 
 def test_coverage_matches_the_thesis_text() -> None:
-    """Re-extract the tags from the thesis text when SCARA_PIN_THESIS names it (not shipped)."""
-    path = os.environ.get("SCARA_PIN_THESIS")
-    if not path:
-        pytest.skip("set SCARA_PIN_THESIS to the thesis Markdown to re-extract its equation tags")
-    text = Path(path).read_text(encoding="utf-8")
+    """Re-extract the tags from the thesis text: ``SCARA_PIN_THESIS``, or the project's
+    ``shared/thesis/thesis.md`` beside the checkout (where CI has it; required there)."""
+    default = Path(__file__).resolve().parents[2] / "shared" / "thesis" / "thesis.md"
+    path = Path(os.environ.get("SCARA_PIN_THESIS") or default)
+    if not path.is_file():
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"the thesis text is missing at {path}: CI checks the coverage table against it")
+        pytest.skip(f"the thesis Markdown is not at {path} (set SCARA_PIN_THESIS)")
+    text = path.read_text(encoding="utf-8")
     ch2 = text[text.index("## Chapter II") : text.index("## Chapter III")]
     app = text[text.index("## APPENDIX A") : text.index("## APPENDIX B")]
     found = {(t, "chapter 2") for t in re.findall(r"\\tag\{([^}]*)\}", ch2)}
