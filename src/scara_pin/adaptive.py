@@ -122,8 +122,9 @@ class _Integral:
         return out
 
     def advance(self, e: Array, tau: Array) -> None:
+        state = _check_state(self.state, e, "integral state")
         winding = (np.abs(tau) >= self.effort_limit) & (e * tau > 0.0)
-        self.state = np.where(winding, self.state, self.state + e * self.period)  # type: ignore[operator]
+        self.state = np.where(winding, state, state + e * self.period)
 
     def describe(self) -> dict[str, Any]:
         return {
@@ -365,7 +366,8 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         """Current consequents θ, ``(3, terms²)`` or ``(B, 3, terms²)``, in [N·m, N·m, N]."""
         if self._theta is None:
             raise StateError("no parameters yet: run the controller (or reset(batch)) first")
-        return self._theta.copy()
+        theta: Array = self._theta.copy()
+        return theta
 
     @property
     def parameter_range(self) -> tuple[Array, Array]:

@@ -1,7 +1,8 @@
 """Fuzzy sets for the TSK engine: membership functions, input variables, output terms.
 
-Triangle, trapezoid (with fuzzylite-style shoulders) and Gaussian terms (thesis §3.2.2,
-App. B.1), an input variable with its universe and validated coverage, and the TSK output
+Triangle, trapezoid (with fuzzylite-style shoulders), Gaussian, two-sided Gaussian and
+generalised bell terms (thesis §3.2.2, App. B.1; MATLAB trimf, trapmf, gaussmf, gauss2mf,
+gbellmf), an input variable with its universe and validated coverage, and the TSK output
 terms with zero- or first-order consequents (§3.3.3.3). All are frozen; arrays read-only.
 """
 
@@ -17,7 +18,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import ParameterError, StateError
 
-__all__ = ["FuzzyInput", "Gaussian", "MembershipFunction", "TSKOutput", "Trapezoid", "Triangle"]
+__all__ = [
+    "Bell",
+    "FuzzyInput",
+    "Gaussian",
+    "Gaussian2",
+    "MembershipFunction",
+    "TSKOutput",
+    "Trapezoid",
+    "Triangle",
+]
 
 FloatArray = NDArray[np.float64]
 _A = TypeVar("_A", bound=np.ndarray)
@@ -141,13 +151,76 @@ class Gaussian(_Term):
         return self.mean
 
 
-MembershipFunction = Triangle | Trapezoid | Gaussian
+@dataclass(frozen=True)
+class Gaussian2(_Term):
+    """Two-sided Gaussian (MATLAB ``gauss2mf``, fuzzylite ``GaussianProduct``).
+
+    ``f_a(x) f_b(x)`` with ``f_a = exp(-(x - mean_a)^2 / (2 sigma_a^2))`` for ``x < mean_a``,
+    else 1, and ``f_b = exp(-(x - mean_b)^2 / (2 sigma_b^2))`` for ``x > mean_b``, else 1:
+    flat at 1 on ``[mean_a, mean_b]``. Finite means, finite sigmas > 0.
+    """
+
+    mean_a: float
+    sigma_a: float
+    mean_b: float
+    sigma_b: float
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        finite = all(math.isfinite(v) for v in (self.mean_a, self.mean_b))
+        if not (finite and 0.0 < self.sigma_a < math.inf and 0.0 < self.sigma_b < math.inf):
+            raise ParameterError(f"{self}: need finite means and 0 < sigma < inf on both sides")
+
+    @property
+    def peak(self) -> float:
+        """Midpoint of the two means; orders the terms."""
+        return 0.5 * (self.mean_a + self.mean_b)
+
+
+@dataclass(frozen=True)
+class Bell(_Term):
+    """Generalised bell ``1 / (1 + |(x - center) / width|^(2 slope))`` (MATLAB ``gbellmf``).
+
+    fuzzylite ``Bell center width slope``; MATLAB ``gbellmf [width slope center]``. Finite
+    ``center``, finite ``width > 0``, finite ``slope > 0``.
+    """
+
+    center: float
+    width: float
+    slope: float
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (math.isfinite(self.center) and 0.0 < self.width < math.inf and 0.0 < self.slope < math.inf):
+            raise ParameterError(f"{self}: need a finite center, 0 < width < inf and 0 < slope < inf")
+
+    @property
+    def peak(self) -> float:
+        """The center; orders the terms."""
+        return self.center
+
+
+MembershipFunction = Triangle | Trapezoid | Gaussian | Gaussian2 | Bell
+_SMOOTH = (Gaussian, Gaussian2, Bell)  # no breakpoints; evaluated by their own families
+_KINDS = {Gaussian: "gaussian", Gaussian2: "gaussian2", Bell: "bell"}
+
+
+def _kind(t: MembershipFunction) -> str:
+    return _KINDS.get(type(t), "linear")
 
 
 def _family_row(t: MembershipFunction) -> tuple[float, ...]:
-    """``(mean, sigma)`` or ``(b, b - a, c, d - c)``; a shoulder edge gets origin 0, width inf."""
+    """Parameters of ``t`` in its family's row layout.
+
+    ``(mean, sigma)``, ``(mean_a, sigma_a, mean_b, sigma_b)``, ``(center, width, slope)`` or
+    ``(b, b - a, c, d - c)``; a shoulder edge gets origin 0, width inf.
+    """
     if isinstance(t, Gaussian):
         return (t.mean, t.sigma)
+    if isinstance(t, Gaussian2):
+        return (t.mean_a, t.sigma_a, t.mean_b, t.sigma_b)
+    if isinstance(t, Bell):
+        return (t.center, t.width, t.slope)
     a, b, c, d = t.edges
     rise = (0.0, math.inf) if a == -math.inf else (b, b - a)
     fall = (0.0, math.inf) if d == math.inf else (c, d - c)
@@ -159,25 +232,35 @@ class _Family:
     """Terms of one family evaluated together, sample axis last."""
 
     index: NDArray[np.intp]  # positions of these terms in their variable
-    params: FloatArray  # (4, m, 1) rows b, b - a, c, d - c  |  (2, m, 1) rows mean, sigma
-    gaussian: bool
+    params: FloatArray  # (k, m, 1): the rows of _family_row, one column per term
+    kind: str  # "linear" (triangles, trapezoids), "gaussian", "gaussian2" or "bell"
 
     @classmethod
     def build(cls, terms: tuple[MembershipFunction, ...]) -> tuple[_Family, ...]:
         out = []
-        for gaussian in (False, True):
-            idx = [k for k, t in enumerate(terms) if isinstance(t, Gaussian) == gaussian]
+        for kind in ("linear", "gaussian", "gaussian2", "bell"):
+            idx = [k for k, t in enumerate(terms) if _kind(t) == kind]
             if idx:
                 rows = np.array([_family_row(terms[k]) for k in idx], dtype=np.float64)
                 params = _readonly(np.ascontiguousarray(rows.T[:, :, None]))
-                out.append(cls(_readonly(np.array(idx, dtype=np.intp)), params, gaussian))
+                out.append(cls(_readonly(np.array(idx, dtype=np.intp)), params, kind))
         return tuple(out)
 
     def __call__(self, x: FloatArray) -> FloatArray:
         """Memberships ``(m, n)`` at the finite points ``x`` of shape ``(n,)``."""
-        if self.gaussian:
+        if self.kind == "gaussian":
             z: FloatArray = (x - self.params[0]) / self.params[1]
             return np.exp(-0.5 * z * z)
+        if self.kind == "gaussian2":  # fuzzylite's expression, term by term
+            ma, sa, mb, sb = self.params
+            left = np.where(x < ma, np.exp(-(x - ma) * (x - ma) / (2.0 * sa * sa)), 1.0)
+            right = np.where(x > mb, np.exp(-(x - mb) * (x - mb) / (2.0 * sb * sb)), 1.0)
+            both: FloatArray = left * right
+            return both
+        if self.kind == "bell":
+            c, w, slope = self.params
+            bell: FloatArray = 1.0 / (1.0 + np.abs((x - c) / w) ** (2.0 * slope))
+            return bell
         b, rise, c, fall = self.params
         mu: FloatArray = x - b
         mu /= rise
@@ -230,12 +313,12 @@ class FuzzyInput:
         _check_names(where, self.name, names, len(terms))
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ParameterError(f"{where}: universe {self.universe} needs finite lo < hi")
-        if not all(isinstance(t, Triangle | Trapezoid | Gaussian) for t in terms):
-            raise ParameterError(f"{where}: terms must be Triangle, Trapezoid or Gaussian")
+        if not all(isinstance(t, Triangle | Trapezoid | Gaussian | Gaussian2 | Bell) for t in terms):
+            raise ParameterError(f"{where}: terms must be Triangle, Trapezoid, Gaussian, Gaussian2 or Bell")
         peaks = [t.peak for t in terms]
         if any(p >= q for p, q in itertools.pairwise(peaks)):
             raise ParameterError(f"{where}: term peaks {peaks} must strictly increase")
-        edges = np.array([t.edges for t in terms if not isinstance(t, Gaussian)]).reshape(-1, 4)
+        edges = np.array([t.edges for t in terms if not isinstance(t, _SMOOTH)]).reshape(-1, 4)
         left = [isinstance(t, Trapezoid) and t.a == -math.inf for t in terms]
         right = [isinstance(t, Trapezoid) and t.d == math.inf for t in terms]
         if any(left[1:]) or any(right[:-1]):
@@ -255,7 +338,7 @@ class FuzzyInput:
         if len(self._families) == 1:
             return self._families[0](x)
         out = np.empty((len(self.terms), x.size))
-        for family in self._families:  # two: piecewise linear and Gaussian
+        for family in self._families:  # piecewise linear, Gaussian, two-sided Gaussian, bell
             out[family.index] = family(x)
         return out
 
@@ -267,7 +350,7 @@ class FuzzyInput:
         ``(p[k-1], p[k], p[k+1])`` inside, a first term with core ``[<= lo, p[0]]`` reaching
         0 at ``p[1]``, the mirror image last.
         """
-        edges = [t.edges for t in self.terms if not isinstance(t, Gaussian)]
+        edges = [t.edges for t in self.terms if not isinstance(t, _SMOOTH)]
         if len(edges) < 2 or len(edges) < len(self.terms):
             return None
         a, b, c, d = np.array(edges).T

@@ -9,19 +9,23 @@ Semantics of :meth:`TSKFis.evaluate`, identical to fuzzylite with ``lock-range: 
 
 1. each input is clipped to its universe ("locked range"): shoulders saturate, Gaussian
    families never fire all-zero, and the output is constant outside the universe;
-2. rule ``(i, j)`` fires with ``w_ij = AND(mu_i(x1), mu_j(x2))``, AND = min or product;
-3. ``u = sum(w_ij z_ij) / sum(w_ij)``, ``z_ij`` the consequent of output term ``rules[i, j]``:
+2. rule ``(i, j)`` fires with ``w_ij = c_ij AND(mu_i(x1), mu_j(x2))``, AND = min or product,
+   ``c_ij`` the rule weight (1 unless given; 0 drops the rule);
+3. ``u = sum(w_ij z_ij) / sum(w_ij)`` (weighted average, ``wtaver``) or ``sum(w_ij z_ij)``
+   (weighted sum, ``wtsum``), ``z_ij`` the consequent of output term ``rules[i, j]``:
    a constant (zero order) or ``p x1 + q x2 + r`` in clipped universe units (first order).
 
-Construction checks that every point of each universe has a membership >= 1e-6, so the total
-firing is positive and ``u`` finite everywhere.
+Construction checks that every point of each universe has a membership >= 1e-6, and, when
+some rule weights are 0 under ``wtaver``, that the weighted firing stays positive on a grid of
+the input plane, so ``u`` is finite everywhere.
 
-Two evaluation paths agree to ~1e-15. The *general* path works for any terms with
+Two evaluation paths agree to ~1e-15. The *general* path works for any terms, weights and
+defuzzifier, with
 ``(n1 * n2, N)`` firing arrays. The *fast* path is used automatically when both inputs are
-Ruspini partitions of triangles and shoulders with breakpoints at the term peaks (the thesis
-case): it finds each point's knot cell and evaluates only the 2 x 2 rules that can fire,
-from precomputed corner tables. Batches larger than ``_BLOCK`` points are processed block by
-block (a loop over blocks, not samples) so that the temporaries stay in cache. Inputs of at
+Ruspini partitions of triangles and shoulders with breakpoints at the term peaks, all rule
+weights 1 and ``wtaver`` (the thesis case): it finds each point's knot cell and evaluates
+only the 2 x 2 rules that can fire, from precomputed corner tables. Batches larger than
+``_BLOCK`` points are processed block by block (a loop over blocks, not samples) so that the temporaries stay in cache. Inputs of at
 most ``_POINTWISE`` points (one robot's three joints in a 1 kHz loop) take the same fast-path
 arithmetic in Python floats: numpy's per-call cost (~0.4 µs per ufunc) would otherwise
 dominate (measured: 6.7 µs instead of 11.8 µs for three points).
@@ -40,8 +44,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import ParameterError, StateError
 from .fuzzy_sets import (
+    Bell,
     FuzzyInput,
     Gaussian,
+    Gaussian2,
     MembershipFunction,
     Trapezoid,
     Triangle,
@@ -55,9 +61,12 @@ __all__ = [
     "THESIS_TERM_NAMES",
     "THESIS_UNIVERSE",
     "AndMethod",
+    "Bell",
+    "Defuzzifier",
     "EvalPath",
     "FuzzyInput",
     "Gaussian",
+    "Gaussian2",
     "MembershipFunction",
     "TSKFis",
     "TSKOutput",
@@ -68,12 +77,15 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 AndMethod = Literal["min", "product"]
+Defuzzifier = Literal["wtaver", "wtsum"]
 EvalPath = Literal["auto", "fast", "general"]
 _Kernel = Callable[[FloatArray, FloatArray, tuple[int, ...]], FloatArray]
 
 _POINTWISE = 4  # up to this many points, Python floats beat numpy's per-call cost (measured)
 _BLOCK = 4096  # points per block: the measured optimum, temporaries stay in L2 (2.5x one pass)
 _EVEN_RTOL = 1e-14  # knots this close to an even grid use the affine cell lookup
+_FIRING_GRID = 401  # points per input of the total-firing check when rule weights hold zeros
+_FIRING_FLOOR = 1e-12  # required total weighted firing on that grid (wtaver)
 
 THESIS_UNIVERSE: tuple[float, float] = (-90.0, 90.0)
 """Universe of both inputs (§3.3.6.2(a): "scaled to some numbers in the interval [-90 90]")."""
@@ -130,6 +142,11 @@ class TSKFis:
         ``"min"`` (the thesis) or ``"product"``.
     name
         Engine name used by the exports.
+    rule_weights
+        Optional ``(n1, n2)`` weights in [0, 1] multiplying each rule's firing (MATLAB rule
+        weight, fuzzylite ``with``); default all 1. Stored read-only.
+    defuzzifier
+        ``"wtaver"`` (weighted average, the thesis) or ``"wtsum"`` (weighted sum).
     """
 
     inputs: tuple[FuzzyInput, FuzzyInput]
@@ -137,6 +154,8 @@ class TSKFis:
     rules: NDArray[np.intp]
     and_method: AndMethod = "min"
     name: str = "tsk"
+    rule_weights: FloatArray | None = None
+    defuzzifier: Defuzzifier = "wtaver"
     _and: np.ufunc = field(init=False, repr=False)
     _rule_coef: FloatArray = field(init=False, repr=False)  # (3, n1 n2): p, q, r per rule
     _fast: _FastTables | None = field(init=False, repr=False)
@@ -156,14 +175,38 @@ class TSKFis:
                 f"rules must be an integer ({n1}, {n2}) table (input-1 terms x input-2 terms) "
                 f"of output term indices 0..{n_out - 1}, got dtype {r.dtype}, shape {r.shape}"
             )
+        if self.defuzzifier not in ("wtaver", "wtsum"):
+            raise ParameterError(f"defuzzifier must be 'wtaver' or 'wtsum', got {self.defuzzifier!r}")
         rules = _readonly(r.astype(np.intp))
         coef = _readonly(np.ascontiguousarray(self.output.coefficients()[rules.reshape(-1)].T))
-        for attr, value in (("inputs", tuple(self.inputs)), ("rules", rules), ("_rule_coef", coef)):
+        weights = np.ones((n1, n2)) if self.rule_weights is None else np.array(self.rule_weights, dtype=float)
+        if weights.shape != (n1, n2) or not np.all((weights >= 0.0) & (weights <= 1.0)):
+            raise ParameterError(
+                f"rule_weights must be a ({n1}, {n2}) table of numbers in [0, 1], got shape {weights.shape}"
+            )
+        for attr, value in (
+            ("inputs", tuple(self.inputs)),
+            ("rules", rules),
+            ("_rule_coef", coef),
+            ("rule_weights", _readonly(weights)),
+        ):
             object.__setattr__(self, attr, value)
         object.__setattr__(self, "_and", np.minimum if self.and_method == "min" else np.multiply)
         object.__setattr__(self, "_fast", self._fast_tables())
+        if self.defuzzifier == "wtaver" and not np.all(weights > 0.0):
+            grids = [np.linspace(*v.universe, _FIRING_GRID) for v in self.inputs]
+            x = np.array([g.ravel() for g in np.meshgrid(*grids, indexing="ij")])
+            total = self._weights(x).sum(axis=0)
+            if total.min() < _FIRING_FLOOR:
+                k = int(total.argmin())
+                raise ParameterError(
+                    f"no rule with a positive weight fires at ({x[0, k]!r}, {x[1, k]!r}); the weighted "
+                    "average would be 0/0 there: give those rules a weight > 0 or add rules"
+                )
 
     def _fast_tables(self) -> _FastTables | None:
+        if self.defuzzifier != "wtaver" or not np.all(cast(FloatArray, self.rule_weights) == 1.0):
+            return None
         k1, k2 = (v._ruspini_knots() for v in self.inputs)
         if k1 is None or k2 is None:
             return None
@@ -194,7 +237,7 @@ class TSKFis:
 
     @property
     def has_fast_path(self) -> bool:
-        """True if both inputs are Ruspini triangle/shoulder partitions (see module doc)."""
+        """True for Ruspini triangle/shoulder inputs, unit weights and ``wtaver`` (module doc)."""
         return self._fast is not None
 
     @overload
@@ -315,6 +358,7 @@ class TSKFis:
         """Unnormalised firing strengths ``(n1 n2, n)`` at the locked inputs ``x`` (2, n)."""
         m1, m2 = self.inputs[0]._rows(x[0]), self.inputs[1]._rows(x[1])
         w: FloatArray = self._and(m1[:, None, :], m2[None, :, :])
+        w *= cast(FloatArray, self.rule_weights)[:, :, None]
         return w.reshape(-1, x.shape[1])
 
     def _general_kernel(self, a1: FloatArray, a2: FloatArray, shape: tuple[int, ...]) -> FloatArray:
@@ -325,7 +369,7 @@ class TSKFis:
         else:
             p, q, r = self._rule_coef @ w  # sum_r w_r z_r = (sum w p) x1 + (sum w q) x2 + ...
             num = p * x[0] + q * x[1] + r
-        u: FloatArray = num / w.sum(axis=0)
+        u: FloatArray = num if self.defuzzifier == "wtsum" else num / w.sum(axis=0)
         return u
 
     def _fast_kernel(self, a1: FloatArray, a2: FloatArray, shape: tuple[int, ...]) -> FloatArray:
@@ -365,8 +409,8 @@ class TSKFis:
     def rule_firing(self, x1: ArrayLike, x2: ArrayLike) -> FloatArray:
         """Normalised firing strengths ``(..., n1, n2)``, summing to 1 over the last two axes.
 
-        ``evaluate`` equals ``sum(rule_firing * z)`` with ``z`` the rule consequents
-        (MATLAB ruleview; thesis Fig. 3.16).
+        With ``wtaver``, ``evaluate`` equals ``sum(rule_firing * z)`` with ``z`` the rule
+        consequents (MATLAB ruleview; thesis Fig. 3.16). Rule weights are included.
         """
         a1, a2, shape = _as_inputs(x1, x2)
         w = self._weights(self._locked(a1, a2, shape))

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .fuzzy_sets import Gaussian, MembershipFunction, Triangle
+from .fuzzy_sets import Bell, Gaussian, Gaussian2, MembershipFunction, Triangle
 
 if TYPE_CHECKING:
     from .tsk import TSKFis
@@ -31,7 +31,8 @@ def to_fll(fis: TSKFis) -> str:
     """FuzzyLite Language text that fuzzylite evaluates exactly like :meth:`TSKFis.evaluate`.
 
     Inputs lock their range; conjunction Minimum or AlgebraicProduct; no implication, no
-    aggregation (every rule adds ``w_r z_r``); ``WeightedAverage TakagiSugeno``.
+    aggregation (every rule adds ``w_r z_r``); ``WeightedAverage TakagiSugeno`` (or
+    ``WeightedSum`` for ``wtsum``); rule weights other than 1 as ``with w``.
     Numbers use ``repr`` (full precision, ``inf``/``-inf`` for shoulders).
     """
     lines = [f"Engine: {fis.name}"]
@@ -46,7 +47,8 @@ def to_fll(fis: TSKFis) -> str:
     lines.append(
         f"OutputVariable: {fis.output.name}\n  enabled: true\n  range: {_fll(lo, hi)}\n"
         "  lock-range: false\n  aggregation: none\n"
-        "  defuzzifier: WeightedAverage TakagiSugeno\n  default: nan\n  lock-previous: false"
+        f"  defuzzifier: {_FLL_DEFUZZIFIERS[fis.defuzzifier]} TakagiSugeno\n  default: nan\n"
+        "  lock-previous: false"
     )
     for term_name, (p, q, r) in zip(fis.output.term_names, fis.output.coefficients(), strict=True):
         term = f"Constant {_fll(r)}" if fis.output.order == 0 else f"Linear {_fll(p, q, r)}"
@@ -57,9 +59,11 @@ def to_fll(fis: TSKFis) -> str:
         "  disjunction: none\n  implication: none\n  activation: General"
     )
     (v1, v2), out = fis.inputs, fis.output
+    weights = np.ones(fis.rules.shape) if fis.rule_weights is None else fis.rule_weights
     lines += [
         f"  rule: if {v1.name} is {v1.term_names[i]} and {v2.name} is {v2.term_names[j]} "
         f"then {out.name} is {out.term_names[k]}"
+        + ("" if weights[i, j] == 1.0 else f" with {_fll(weights[i, j])}")
         for (i, j), k in np.ndenumerate(fis.rules)
     ]
     return "\n".join(lines) + "\n"
@@ -75,16 +79,14 @@ def to_fis(fis: TSKFis) -> str:
     lines = [
         f"[System]\nName='{fis.name}'\nType='sugeno'\nVersion=2.0\nNumInputs=2\n"
         f"NumOutputs=1\nNumRules={fis.rules.size}\nAndMethod='{and_or[0]}'\n"
-        f"OrMethod='{and_or[1]}'\nImpMethod='prod'\nAggMethod='sum'\nDefuzzMethod='wtaver'"
+        f"OrMethod='{and_or[1]}'\nImpMethod='prod'\nAggMethod='sum'\nDefuzzMethod='{fis.defuzzifier}'"
     ]
-    mf_kinds = {"Triangle": "trimf", "Trapezoid": "trapmf", "Gaussian": "gaussmf"}
     for k, v in enumerate(fis.inputs, start=1):
         lines.append(f"\n[Input{k}]\nName='{v.name}'\nRange={_mat(v.universe)}")
         lines.append(f"NumMFs={len(v.terms)}")
         for m, (term_name, t) in enumerate(zip(v.term_names, v.terms, strict=True), start=1):
-            kind, params = _term_params(t)
-            params = params[::-1] if kind == "Gaussian" else params  # gaussmf: [sigma mean]
-            lines.append(f"MF{m}='{term_name}':'{mf_kinds[kind]}',{_mat(params)}")
+            kind, params = _matlab_params(t)
+            lines.append(f"MF{m}='{term_name}':'{kind}',{_mat(params)}")
     out = fis.output
     lines.append(f"\n[Output1]\nName='{out.name}'\nRange={_mat(_output_range(fis))}")
     lines.append(f"NumMFs={len(out.term_names)}")
@@ -92,14 +94,37 @@ def to_fis(fis: TSKFis) -> str:
         kind, params = ("constant", pqr[2:]) if out.order == 0 else ("linear", pqr)
         lines.append(f"MF{m}='{term_name}':'{kind}',{_mat(tuple(params))}")
     lines.append("\n[Rules]")
-    lines += [f"{i + 1} {j + 1}, {k + 1} (1) : 1" for (i, j), k in np.ndenumerate(fis.rules)]
+    weights = np.ones(fis.rules.shape) if fis.rule_weights is None else fis.rule_weights
+    lines += [
+        f"{i + 1} {j + 1}, {k + 1} ({'1' if weights[i, j] == 1.0 else _mat_number(weights[i, j])}) : 1"
+        for (i, j), k in np.ndenumerate(fis.rules)
+    ]
     return "\n".join(lines) + "\n"
 
 
+_FLL_DEFUZZIFIERS = {"wtaver": "WeightedAverage", "wtsum": "WeightedSum"}
+
+
 def _term_params(t: MembershipFunction) -> tuple[str, tuple[float, ...]]:
+    """Term kind and parameters in fuzzylite's order."""
     if isinstance(t, Gaussian):
         return "Gaussian", (t.mean, t.sigma)
+    if isinstance(t, Gaussian2):
+        return "GaussianProduct", (t.mean_a, t.sigma_a, t.mean_b, t.sigma_b)
+    if isinstance(t, Bell):
+        return "Bell", (t.center, t.width, t.slope)
     return ("Triangle", (t.a, t.b, t.c)) if isinstance(t, Triangle) else ("Trapezoid", t.edges)
+
+
+def _matlab_params(t: MembershipFunction) -> tuple[str, tuple[float, ...]]:
+    """MATLAB MF type and parameters (gaussmf [sigma c], gauss2mf [s1 c1 s2 c2], gbellmf [a b c])."""
+    if isinstance(t, Gaussian):
+        return "gaussmf", (t.sigma, t.mean)
+    if isinstance(t, Gaussian2):
+        return "gauss2mf", (t.sigma_a, t.mean_a, t.sigma_b, t.mean_b)
+    if isinstance(t, Bell):
+        return "gbellmf", (t.width, t.slope, t.center)
+    return ("trimf", (t.a, t.b, t.c)) if isinstance(t, Triangle) else ("trapmf", t.edges)
 
 
 def _fll(*values: float) -> str:
@@ -109,5 +134,9 @@ def _fll(*values: float) -> str:
 
 def _mat(values: tuple[float, ...]) -> str:
     """Format a MATLAB row vector: full-precision numbers, ``Inf``/``-Inf``."""
-    words = [repr(float(v)) if math.isfinite(v) else ("Inf" if v > 0 else "-Inf") for v in values]
-    return "[" + " ".join(words) + "]"
+    return "[" + " ".join(_mat_number(v) for v in values) + "]"
+
+
+def _mat_number(v: float) -> str:
+    """One MATLAB number at full precision, ``Inf``/``-Inf`` for infinities."""
+    return repr(float(v)) if math.isfinite(v) else ("Inf" if v > 0 else "-Inf")
