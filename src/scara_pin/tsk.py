@@ -25,10 +25,10 @@ defuzzifier, with
 Ruspini partitions of triangles and shoulders with breakpoints at the term peaks, all rule
 weights 1 and ``wtaver`` (the thesis case): it finds each point's knot cell and evaluates
 only the 2 x 2 rules that can fire, from precomputed corner tables. Batches larger than
-``_BLOCK`` points are processed block by block (a loop over blocks, not samples) so that the temporaries stay in cache. Inputs of at
-most ``_POINTWISE`` points (one robot's three joints in a 1 kHz loop) take the same fast-path
-arithmetic in Python floats: numpy's per-call cost (~0.4 µs per ufunc) would otherwise
-dominate (measured: 6.7 µs instead of 11.8 µs for three points).
+``_BLOCK`` points are processed block by block (a loop over blocks, not samples) so that the
+temporaries stay in cache. Inputs of at most ``_POINTWISE`` points (one robot's three joints
+in a 1 kHz loop) take the same fast-path arithmetic in Python floats: numpy's per-call cost
+(~0.4 µs per ufunc) would otherwise dominate (measured: 6.7 µs instead of 11.8 µs for three points).
 """
 
 from __future__ import annotations
