@@ -11,6 +11,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 __all__ = [
+    "FISFormatError",
+    "FISUnsupportedError",
     "MissingDependencyError",
     "ModelStructureError",
     "ParameterError",
@@ -75,6 +77,14 @@ class ResultFileError(ScaraPinError, ValueError):
 
 class ViewerError(ScaraPinError, RuntimeError):
     """The meshcat viewer could not start or serve (e.g. no free port)."""
+
+
+class FISFormatError(ScaraPinError, ValueError):
+    """A MATLAB ``.fis`` or fuzzylite ``.fll`` file is malformed (message names the line)."""
+
+
+class FISUnsupportedError(FISFormatError):
+    """A fuzzy-system file uses a feature the TSK engine lacks (Mamdani, OR rules, hedges, ...)."""
 
 
 class SweepSpecError(ParameterError):
