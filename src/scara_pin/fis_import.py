@@ -151,7 +151,7 @@ class _System:
                     FuzzyInput(v.name, v.universe, tuple(t[1] for t in v.terms), tuple(t[0] for t in v.terms))
                 )
             except ScaraPinError as exc:
-                raise self.fail(v.line, f"input {v.name!r}: {exc}") from exc
+                raise self.fail(v.line, str(exc)) from exc
         out = self.output
         if not out.terms:
             raise self.fail(out.line, f"output {out.name!r} has no terms")
