@@ -267,9 +267,9 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
     interpolation, so it represents exactly any model error affine in q̈_d and q̇_d: a
     wrong payload weight, inertia or viscous friction). Its consequents θ adapt by
 
-        θ̇_j = Proj_[-θ_max,j, θ_max,j]( γ_j (ξ(z_j) s_j - σ θ_j) ),
+        θ̇_j = Proj_[-θ_max,j, θ_max,j]( γ_j ξ(z_j) s_j - σ θ_j ),
 
-    implemented per sample as θ ← clip(θ + T γ (ξ s - σ θ), -θ_max, θ_max) after τ is formed,
+    implemented per sample as θ ← clip(θ + T (γ ξ s - σ θ), -θ_max, θ_max) after τ is formed,
     and frozen per joint while that joint's effort is saturated in the direction s_j would
     push it (as the integral loops' anti-windup).
 
@@ -285,8 +285,8 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
     (ε the fuzzy approximation error), so s and θ stay bounded and s → O(ε). The omitted
     Ĉ s (RNEA evaluates Ĉ at q̇, not q̇_r) is bounded by |Ĉ| |s|², small next to K_D at the
     arm's speeds. Projection (Ioannou & Sun, *Robust Adaptive Control*, 1996, ch. 8) keeps
-    θ in the box whatever the noise; optional σ-modification (leakage, same chapter) adds
-    -σ θ. Regressors of the *desired* motion (not the measured one) keep sensor noise out of ξ
+    θ in the box whatever the noise; optional σ-modification (leakage, same chapter; its
+    Γσ θ is written σ θ here, σ a rate in [1/s]) adds -σ θ. Regressors of the *desired* motion (not the measured one) keep sensor noise out of ξ
     (the desired-compensation idea of Sadegh & Horowitz, Int. J. Robotics Research
     9(3):74-92, 1990).
 
@@ -306,7 +306,7 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         θ_max per joint [N·m, N·m, N]; default 20 % of ``effort_limit`` (a design choice: the
         compensator may correct at most a fifth of the actuator's range).
     leakage : float
-        σ in [1/s] (0: projection only).
+        σ in [1/s], with σ T < 1 (0: projection only).
     terms : int
         Triangles per compensator input (2..15); default 3 (9 rules per joint): coarse cells
         generalise along the trajectory (measured: max steady |e| 3.7e-5 with 3 terms,
@@ -335,8 +335,8 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
     ) -> None:
         if not (math.isfinite(omega) and omega > 0):
             raise ParameterError(f"omega must be a positive number of rad/s, got {omega!r}")
-        if not (math.isfinite(leakage) and leakage >= 0):
-            raise ParameterError(f"leakage σ must be >= 0 [1/s], got {leakage!r}")
+        if not (math.isfinite(leakage) and 0 <= leakage * period < 1):
+            raise ParameterError(f"leakage σ must be >= 0 [1/s] with σ · period < 1, got {leakage!r}")
         if not (isinstance(terms, int) and 2 <= terms <= 15):
             raise ParameterError(f"terms must be an integer in 2..15, got {terms!r}")
         gains = FuzzyGains.from_bandwidth(omega=omega, zeta=1.0, fis=fis)
@@ -401,9 +401,8 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         tau, u = super().compute(q, v, q_d, v_d, a_d)
         tau = tau + _coulomb_correction(self.model, v, v_d + self.omega * e) + w
         frozen = (np.abs(tau) >= self.effort_limit) & (s * tau > 0.0)
-        step = (self.period * self.adaptation_rate * np.where(frozen, 0.0, 1.0))[..., None] * (
-            xi * s[..., None] - self.leakage * theta
-        )
+        gain = (self.period * self.adaptation_rate * np.where(frozen, 0.0, 1.0))[..., None]
+        step = gain * xi * s[..., None] - (self.period * self.leakage) * theta
         bound = self.bound[..., None]
         self._theta = np.clip(theta + step, -bound, bound)
         lo, hi = self._theta_min, self._theta_max

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from .cli_sweep import add_commands
-from .control import CONTROLLERS
+from .control import CONTROLLERS, FUZZY_CONTROLLERS
 from .exceptions import ParameterError, ScaraPinError, ViewerError
 
 __all__ = ["main"]
@@ -65,7 +65,7 @@ def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
     plant_params = nominal.with_payload(args.payload).with_mass_error(args.mass_error)
     model = load_robot(params=nominal)
     plant = model if plant_params == nominal else load_robot(params=plant_params)
-    controller = make_controller(name, model)
+    controller = make_controller(name, model, fis=_imported_fis(args) if name in FUZZY_CONTROLLERS else None)
     result = simulate(
         plant,
         controller,
@@ -78,11 +78,22 @@ def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
     return result, tracking_metrics(result)
 
 
+def _imported_fis(args: argparse.Namespace) -> Any:
+    """Return the TSK system of ``--fis FILE`` (.fis or .fll), or None for the thesis FIS."""
+    if args.fis is None:
+        return None
+    from .fis_import import load_fis
+
+    return load_fis(args.fis)
+
+
 def _track(args: argparse.Namespace) -> int:
     from .metrics import comparison_table, metric_table
 
     if args.payload < 0 or args.mass_error <= -1 or args.noise < 0:
         raise ParameterError("need --payload >= 0 kg, --mass-error > -1 and --noise >= 0")
+    if args.fis is not None and args.controller not in FUZZY_CONTROLLERS:
+        raise ParameterError(f"--fis needs a fuzzy --controller ({', '.join(FUZZY_CONTROLLERS)})")
     names = [args.controller] + ([c for c in CONTROLLERS if c != args.controller] if args.compare else [])
     runs = [_track_one(name, args) for name in names]
     result, metrics = runs[0]
@@ -165,6 +176,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     trk.add_argument(
         "--scenario", choices=("thesis", "circle", "p2p"), default="thesis", help="desired motion"
+    )
+    trk.add_argument(
+        "--fis",
+        metavar="FILE",
+        help="run the fuzzy controller with this TSK system (MATLAB .fis or fuzzylite .fll)",
     )
     trk.add_argument(
         "--payload", type=float, default=0.0, metavar="KG", help="extra plant payload on m3 [kg]"

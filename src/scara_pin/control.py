@@ -392,22 +392,55 @@ def _params_dict(robot: Robot) -> dict[str, Any]:
     return {k: getattr(p, k) for k in p.__dataclass_fields__}
 
 
-CONTROLLERS = ("fuzzy-ct", "fuzzy-pd", "pid", "ct-pd")
-"""Names accepted by :func:`make_controller` and ``scara-pin track --controller``."""
+CONTROLLERS = ("fuzzy-ct", "fuzzy-pd", "pid", "ct-pd", "fuzzy-ct-i", "fuzzy-pd-i", "fuzzy-ct-adaptive")
+"""Names accepted by :func:`make_controller` and ``scara-pin track --controller``.
+
+The last three are in :mod:`scara_pin.adaptive`: integral action and adaptive TSK."""
+
+FUZZY_CONTROLLERS = ("fuzzy-ct", "fuzzy-pd", "fuzzy-ct-i", "fuzzy-pd-i", "fuzzy-ct-adaptive")
+"""The names whose law contains a TSK system (``fis`` of :func:`make_controller`)."""
 
 
-def make_controller(name: str, model: Robot) -> Controller:
+def make_controller(
+    name: str, model: Robot, *, fis: TSKFis | None = None, effort_limit: ArrayLike | None = None
+) -> Controller:
     """Build a controller by name with its default gains, using ``model`` where it needs one.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`CONTROLLERS`.
+    model : Robot
+        The controller's model of the arm.
+    fis : TSKFis, optional
+        The TSK system of a fuzzy controller (default: the thesis FIS), e.g. one read by
+        :func:`scara_pin.fis_import.load_fis`; the gains are scaled to its slope at 0.
+    effort_limit : array_like, optional
+        Actuator limits [N·m, N·m, N] for the anti-windup of the integral and adaptive loops;
+        default ``model.effort_limit``.
 
     Raises
     ------
     ParameterError
-        For an unknown name.
+        For an unknown name, or a ``fis`` given to a controller without one.
     """
+    if fis is not None and name not in FUZZY_CONTROLLERS:
+        raise ParameterError(
+            f"controller {name!r} has no fuzzy system; a FIS needs one of {FUZZY_CONTROLLERS}"
+        )
+    limit = model.effort_limit if effort_limit is None else effort_limit
+    if name in ("fuzzy-ct-i", "fuzzy-pd-i", "fuzzy-ct-adaptive"):
+        from .adaptive import AdaptiveFuzzyComputedTorque, IntegralFuzzyComputedTorque, IntegralFuzzyPD
+
+        if name == "fuzzy-ct-i":
+            return IntegralFuzzyComputedTorque(model, limit, fis=fis)
+        if name == "fuzzy-pd-i":
+            return IntegralFuzzyPD(limit, fis=fis, gravity_model=model)
+        return AdaptiveFuzzyComputedTorque(model, limit, fis=fis)
     if name == "fuzzy-ct":
-        return FuzzyComputedTorque(model)
+        return FuzzyComputedTorque(model, fis=fis)
     if name == "fuzzy-pd":
-        return FuzzyPD(gravity_model=model)
+        return FuzzyPD(fis=fis, gravity_model=model)
     if name == "pid":
         return PID(gravity_model=model)
     if name == "ct-pd":
