@@ -62,14 +62,16 @@ def test_integral_state_and_conditional_integration(robot: Robot, make: type) ->
     winding = np.sign(tau) == np.sign(big)  # CT: joint 2's τ follows joint 1's coupling, not e_2
     assert winding[:, [0, 2]].all()
     np.testing.assert_array_equal(ctrl.integral.state, np.where(winding, 0.0, 5 * ctrl.period * big))
-    frozen = ctrl.integral.state.copy()
+    frozen = np.array(ctrl.integral.state)
     ctrl(np.zeros((2, 3)), np.zeros((2, 3)), e, zero, zero)  # back inside the limits: integrates
-    np.testing.assert_allclose(ctrl.integral.state - frozen, np.tile(e * ctrl.period, (2, 1)), rtol=1e-9)
+    np.testing.assert_allclose(
+        np.array(ctrl.integral.state) - frozen, np.tile(e * ctrl.period, (2, 1)), rtol=1e-9
+    )
     with pytest.raises(StateError, match=r"call reset\(None\)"):
         ctrl(q, zero, e, zero, zero)  # a batch state met a single robot
     ctrl.reset()
     ctrl(q, zero, e, zero, zero)
-    np.testing.assert_allclose(ctrl.integral.state, e * ctrl.period, rtol=1e-15)
+    np.testing.assert_allclose(np.array(ctrl.integral.state), e * ctrl.period, rtol=1e-15)
     assert json.dumps(ctrl.describe())
 
 

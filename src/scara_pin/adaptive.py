@@ -286,9 +286,9 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
     Ĉ s (RNEA evaluates Ĉ at q̇, not q̇_r) is bounded by |Ĉ| |s|², small next to K_D at the
     arm's speeds. Projection (Ioannou & Sun, *Robust Adaptive Control*, 1996, ch. 8) keeps
     θ in the box whatever the noise; optional σ-modification (leakage, same chapter; its
-    Γσ θ is written σ θ here, σ a rate in [1/s]) adds -σ θ. Regressors of the *desired* motion (not the measured one) keep sensor noise out of ξ
-    (the desired-compensation idea of Sadegh & Horowitz, Int. J. Robotics Research
-    9(3):74-92, 1990).
+    Γσ θ is written σ θ here, σ a rate in [1/s]) adds -σ θ. Regressors of the *desired*
+    motion (not the measured one) keep sensor noise out of ξ (the desired-compensation idea
+    of Sadegh & Horowitz, Int. J. Robotics Research 9(3):74-92, 1990).
 
     Parameters
     ----------
