@@ -300,8 +300,9 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         Bandwidth ω = Λ in [rad/s] of the fuzzy PD (ζ = 1); default 25, the hand-set loop.
     adaptation_rate : array_like, optional
         γ per joint in [N·m/rad, N·m/rad, N·s/m] (torque per unit of s and second); default
-        2000 s⁻² × the model's diagonal inertia at q = 0, i.e. a local integral corner well
-        above the trajectory's 1 rad/s (a design choice).
+        1000 s⁻² × the model's diagonal inertia d_j at q = 0 (a design choice). For one active
+        rule the small-signal loop is (s + Λ)(s² + ω s + γ/d_j) with Λ = ω: γ/d_j = 1000 s⁻²
+        puts the pair at ≈ 32 rad/s with damping ≈ 0.4, well above the trajectory's 1 rad/s.
     bound : array_like, optional
         θ_max per joint [N·m, N·m, N]; default 20 % of ``effort_limit`` (a design choice: the
         compensator may correct at most a fifth of the actuator's range).
@@ -309,8 +310,8 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         σ in [1/s], with σ T < 1 (0: projection only).
     terms : int
         Triangles per compensator input (2..15); default 3 (9 rules per joint): coarse cells
-        generalise along the trajectory (measured: max steady |e| 3.7e-5 with 3 terms,
-        9.4e-5 with 5, payload doubled and masses +20 %).
+        generalise along the trajectory, each rule learning from a longer stretch of it
+        (5 terms: a 1.5 times larger steady error measured, payload doubled, masses +20 %).
     a_scale, v_scale : array_like, optional
         Desired acceleration and speed mapped to ±1 [rad/s², m/s²; rad/s, m/s]; defaults
         (10, 10, 2) (an assumed range) and the model's speed limits.
@@ -344,7 +345,7 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         self.effort_limit = _limits(effort_limit)
         self.omega = float(omega)
         if adaptation_rate is None:
-            adaptation_rate = 2000.0 * np.diag(model.mass_matrix(np.zeros(3)))
+            adaptation_rate = 1000.0 * np.diag(model.mass_matrix(np.zeros(3)))
         self.adaptation_rate = _gain(adaptation_rate, "adaptation_rate", positive=False)
         self.bound = _gain(0.2 * self.effort_limit if bound is None else bound, "bound")
         self.leakage = float(leakage)
