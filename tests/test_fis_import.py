@@ -310,3 +310,25 @@ def test_shoulders_and_infinities_parse() -> None:
     one, two = (FuzzyInput(name, (0.0, 1.0), terms, ("a", "b")) for name in ("u", "w"))
     fis2 = TSKFis((one, two), TSKOutput("z", ("p",), np.array([1.0])), np.zeros((2, 2), dtype=np.intp))
     assert float(parse_fll(fis2.to_fll()).evaluate(0.3, 0.6)) == 1.0
+
+
+def test_cli_track_runs_an_imported_fis(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    from scara_pin.cli import main
+
+    fll = tmp_path / "thesis.fll"
+    fll.write_text(thesis_fis().to_fll())
+    args = ["track", "--duration", "1", "--json"]
+    assert main([*args, "--controller", "fuzzy-ct-i", "--fis", str(fll)]) == 0
+    with_file = json.loads(capsys.readouterr().out)
+    assert main([*args, "--controller", "fuzzy-ct-i"]) == 0
+    builtin = json.loads(capsys.readouterr().out)
+    assert with_file["controller"] == "fuzzy-ct-i" and with_file["joints"] == builtin["joints"]
+    assert main([*args, "--fis", str(DATA / "servo_gauss2_bell.fis")]) == 0  # another FIS, other numbers
+    assert json.loads(capsys.readouterr().out)["joints"] != builtin["joints"]
+    broken = tmp_path / "broken.fis"
+    broken.write_text(fis_text().replace("Type='sugeno'", "Type='mamdani'"))
+    assert main([*args, "--fis", str(broken)]) == 2
+    assert "Mamdani" in capsys.readouterr().err
+    assert main([*args, "--controller", "pid", "--fis", str(fll)]) == 2
