@@ -191,3 +191,18 @@ def test_acceptance_payload_doubled_masses_off(
         off_plant, make_controller("fuzzy-ct", robot), ThesisTrajectory(), 10.0, integrator=integrator
     )
     assert np.abs(hand_set.q_d - hand_set.q)[hand_set.t >= 1.0, 2].max() > 10 * STEADY_BOUND
+
+
+@pytest.mark.parametrize("name", ["fuzzy-ct-i", "fuzzy-pd-i", "fuzzy-ct-adaptive"])
+def test_one_robot_as_3_or_1x3_gives_the_same_law(robot: Robot, name: str) -> None:
+    rng = np.random.default_rng(9)
+    flat, row = make_controller(name, robot), make_controller(name, robot)
+    flat.reset()
+    row.reset(1)
+    for _ in range(20):
+        q, v, qd, vd, ad = rng.normal(scale=0.05, size=(5, 3))
+        tau, u = flat(q, v, qd, vd, ad)
+        tau_row, u_row = row(q[None], v[None], qd, vd, ad)
+        assert tau.shape == (3,) and tau_row.shape == (1, 3)
+        np.testing.assert_allclose(tau_row[0], tau, rtol=1e-13, atol=1e-12)  # closed form vs RNEA
+        np.testing.assert_allclose(u_row[0], u, rtol=1e-13, atol=1e-13)

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .control import FuzzyComputedTorque, FuzzyGains, FuzzyPD, _gain
+from .control import BatchDynamics, FuzzyComputedTorque, FuzzyGains, FuzzyPD, _gain
 from .exceptions import ParameterError, StateError
 from .robot import Robot
 from .tsk import TSKFis
@@ -145,7 +145,10 @@ class IntegralFuzzyComputedTorque(FuzzyComputedTorque):
 
     u = G_out · TSK(G_e e, G_de ė) + K_i z in [rad/s², rad/s², m/s²], z = ∫e dt advanced once
     per sample after τ is formed (z_{k+1} = z_k + T e_k), with conditional-integration
-    anti-windup at ``effort_limit`` (see :class:`_Integral`). The dry-friction part of f_model
+    anti-windup at ``effort_limit``: joint j stops integrating while |τ_j| ≥ its limit and
+    sign(e_j) = sign(τ_j), the direction in which its integral term acts (D(q) has a positive
+    diagonal), and resumes as soon as either changes (Åström & Hägglund, *Advanced PID
+    Control*, 2006, §3.5). The dry-friction part of f_model
     takes the sign of q̇_d (module docstring). A constant model error, such as an unmodelled
     payload's weight on the prismatic joint, is rejected exactly; the default gains
     (:func:`default_integral_gains`, triple pole at 22 rad/s) attenuate a 1 rad/s disturbance
@@ -173,7 +176,7 @@ class IntegralFuzzyComputedTorque(FuzzyComputedTorque):
         gains: FuzzyGains | None = None,
         fis: TSKFis | None = None,
         period: float = 1e-3,
-        batch_dynamics: Any = "closed-form",
+        batch_dynamics: BatchDynamics = "closed-form",
     ) -> None:
         default_gains, default_ki = default_integral_gains(fis=fis)
         super().__init__(model, gains or default_gains, fis, period, batch_dynamics)
@@ -332,7 +335,7 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         v_scale: ArrayLike | None = None,
         fis: TSKFis | None = None,
         period: float = 1e-3,
-        batch_dynamics: Any = "closed-form",
+        batch_dynamics: BatchDynamics = "closed-form",
     ) -> None:
         if not (math.isfinite(omega) and omega > 0):
             raise ParameterError(f"omega must be a positive number of rad/s, got {omega!r}")
