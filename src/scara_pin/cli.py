@@ -54,7 +54,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
-    from .control import make_controller
+    make_controller = _controller_factory(args)
     from .metrics import tracking_metrics
     from .parameters import ScaraParameters
     from .robot import load_robot
@@ -65,7 +65,7 @@ def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
     plant_params = nominal.with_payload(args.payload).with_mass_error(args.mass_error)
     model = load_robot(params=nominal)
     plant = model if plant_params == nominal else load_robot(params=plant_params)
-    controller = make_controller(name, model, fis=_imported_fis(args) if name in FUZZY_CONTROLLERS else None)
+    controller = make_controller(name, model)
     result = simulate(
         plant,
         controller,
@@ -78,13 +78,16 @@ def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
     return result, tracking_metrics(result)
 
 
-def _imported_fis(args: argparse.Namespace) -> Any:
-    """Return the TSK system of ``--fis FILE`` (.fis or .fll), or None for the thesis FIS."""
+def _controller_factory(args: argparse.Namespace) -> Any:
+    """Return ``make_controller`` with the TSK system of ``--fis FILE`` for the fuzzy loops."""
+    from .control import make_controller
+
     if args.fis is None:
-        return None
+        return make_controller
     from .fis_import import load_fis
 
-    return load_fis(args.fis)
+    fis = load_fis(args.fis)
+    return lambda name, model: make_controller(name, model, fis=fis if name in FUZZY_CONTROLLERS else None)
 
 
 def _track(args: argparse.Namespace) -> int:
