@@ -132,8 +132,8 @@ def test_make_controller_knows_the_new_names(robot: Robot) -> None:
         make_controller("pid", robot, fis=fis)
 
 
-class ReplayNoise(Controller):
-    """Feeds a controller the position noise one robot of a batch saw (``noise[k]`` at sample k)."""
+class SensorNoise(Controller):
+    """Adds ``noise[k]`` to the measured q at sample k: (N, B, 3) for a batch, (N, 3) for one."""
 
     def __init__(self, inner: Controller, noise: NDArray[np.float64]) -> None:
         self.inner, self.noise, self.k = inner, noise, 0
@@ -155,17 +155,13 @@ class ReplayNoise(Controller):
 
 @pytest.mark.parametrize("name", ["fuzzy-ct-i", "fuzzy-pd-i", "fuzzy-ct-adaptive"])
 def test_batched_loops_equal_their_single_robot_runs(robot: Robot, off_plant: Robot, name: str) -> None:
-    """simulate_batch rows = simulate to 1e-12, state per robot (two different plants, noise)."""
-    plants, trajectory, n = [robot, off_plant], ThesisTrajectory(), 2001
-    batch = simulate_batch(plants, make_controller(name, robot), trajectory, 2.0, noise_std=1e-5, seed=3)
+    """simulate_batch rows = simulate to 1e-12, state per robot (two different plants, noisy q)."""
+    plants, trajectory = [robot, off_plant], ThesisTrajectory()
+    noise = np.random.default_rng(3).normal(0.0, 1e-5, (2001, 2, 3))  # one draw per sample and robot
+    batch = simulate_batch(plants, SensorNoise(make_controller(name, robot), noise), trajectory, 2.0)
     assert batch.q is not None and batch.tau is not None
-    rng = np.random.default_rng(3)  # the batch's draws: (B, 3) for q, then (B, 3) for v, per sample
-    draws = np.empty((n, 2, 3))
-    for k in range(n):
-        draws[k] = rng.normal(0.0, np.full(3, 1e-5), (2, 3))
-        rng.normal(0.0, np.zeros(3), (2, 3))
     for i, plant in enumerate(plants):
-        single = simulate(plant, ReplayNoise(make_controller(name, robot), draws[:, i]), trajectory, 2.0)
+        single = simulate(plant, SensorNoise(make_controller(name, robot), noise[:, i]), trajectory, 2.0)
         np.testing.assert_allclose(batch.q[i], single.q, rtol=0, atol=1e-12)
         np.testing.assert_allclose(batch.tau[i], single.tau, rtol=0, atol=1e-9)
 
