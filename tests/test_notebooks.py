@@ -49,6 +49,7 @@ EXPECTED = [
     "05_playback",
     "06_tuning_and_sweeps",
     "07_symbolic_audit",
+    "09_adaptive_and_fis",
 ]
 FIGURES = {
     "01_model_and_errata": 2,
@@ -56,6 +57,7 @@ FIGURES = {
     "03_thesis_reproduction": 3,
     "04_robustness": 5,
     "06_tuning_and_sweeps": 2,
+    "09_adaptive_and_fis": 2,
 }
 """Figures (``image/png`` outputs) each notebook must display."""
 

@@ -14,7 +14,7 @@ from typing import Any
 
 from .cli_audit import add_command as add_audit_command
 from .cli_sweep import add_commands
-from .control import CONTROLLERS
+from .control import CONTROLLERS, FUZZY_CONTROLLERS
 from .exceptions import ParameterError, ScaraPinError, ViewerError
 
 __all__ = ["main"]
@@ -55,7 +55,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
-    from .control import make_controller
+    make_controller = _controller_factory(args)
     from .metrics import tracking_metrics
     from .parameters import ScaraParameters
     from .robot import load_robot
@@ -79,11 +79,25 @@ def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
     return result, tracking_metrics(result)
 
 
+def _controller_factory(args: argparse.Namespace) -> Any:
+    """Return ``make_controller`` with the TSK system of ``--fis FILE`` for the fuzzy loops."""
+    from .control import make_controller
+
+    if args.fis is None:
+        return make_controller
+    from .fis_import import load_fis
+
+    fis = load_fis(args.fis)
+    return lambda name, model: make_controller(name, model, fis=fis if name in FUZZY_CONTROLLERS else None)
+
+
 def _track(args: argparse.Namespace) -> int:
     from .metrics import comparison_table, metric_table
 
     if args.payload < 0 or args.mass_error <= -1 or args.noise < 0:
         raise ParameterError("need --payload >= 0 kg, --mass-error > -1 and --noise >= 0")
+    if args.fis is not None and args.controller not in FUZZY_CONTROLLERS:
+        raise ParameterError(f"--fis needs a fuzzy --controller ({', '.join(FUZZY_CONTROLLERS)})")
     names = [args.controller] + ([c for c in CONTROLLERS if c != args.controller] if args.compare else [])
     runs = [_track_one(name, args) for name in names]
     result, metrics = runs[0]
@@ -166,6 +180,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     trk.add_argument(
         "--scenario", choices=("thesis", "circle", "p2p"), default="thesis", help="desired motion"
+    )
+    trk.add_argument(
+        "--fis",
+        metavar="FILE",
+        help="run the fuzzy controller with this TSK system (MATLAB .fis or fuzzylite .fll)",
     )
     trk.add_argument(
         "--payload", type=float, default=0.0, metavar="KG", help="extra plant payload on m3 [kg]"
