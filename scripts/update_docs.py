@@ -2,20 +2,17 @@
 
 - ``docs/errata.md`` from ``scara_pin.ERRATA``;
 - the README blocks between ``<!-- BEGIN name -->`` and ``<!-- END name -->`` markers:
-  ``assumptions`` (parameter table), ``errata`` (summary table) and ``reproduction`` (the
-  output of ``scara-pin track --compare``, re-simulated).
+  ``assumptions`` (parameter table) and ``errata`` (summary table). The ``reproduction``
+  block and ``docs/reproduction.md`` come from ``scripts/make_reproduction.py``.
 
 Run from anywhere: ``python scripts/update_docs.py``. Tests fail when these are stale.
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
 import re
 from pathlib import Path
 
-from scara_pin.cli import main as cli
 from scara_pin.errata import errata_markdown, errata_summary_markdown
 from scara_pin.parameters import assumptions_markdown
 
@@ -38,10 +35,6 @@ def main() -> None:
     text = readme.read_text(encoding="utf-8")
     text = replace_block(text, "assumptions", assumptions_markdown())
     text = replace_block(text, "errata", errata_summary_markdown())
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        cli(["track", "--compare"])
-    text = replace_block(text, "reproduction", "```\n" + out.getvalue() + "```\n")
     readme.write_text(text, encoding="utf-8")
 
 

@@ -14,6 +14,7 @@ from typing import Any
 
 from .cli_sweep import add_commands
 from .control import CONTROLLERS
+from .control_readings import READINGS
 from .exceptions import ParameterError, ScaraPinError, ViewerError
 
 __all__ = ["main"]
@@ -66,6 +67,10 @@ def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
     model = load_robot(params=nominal)
     plant = model if plant_params == nominal else load_robot(params=plant_params)
     controller = make_controller(name, model)
+    if name == "fuzzy-ct" and args.reading != "acceleration":
+        from .control_readings import make_reading
+
+        controller = make_reading(args.reading, model)
     result = simulate(
         plant,
         controller,
@@ -99,12 +104,16 @@ def _track(args: argparse.Namespace) -> int:
 
         export_html(result, args.html)
         print(f"wrote {args.html}", file=sys.stderr)
+    from .assumptions import REGISTRY
+
     if args.json:
         out = metrics.to_dict()
         if args.compare:
             out["comparison"] = [m.to_dict() for _, m in runs[1:]]
+        out["assumptions"] = REGISTRY.to_dict()
         print(json.dumps(out, indent=2))
     else:
+        print(REGISTRY.summary())
         print(metric_table(metrics))
         print()
         print(comparison_table([m for _, m in runs]))
@@ -184,6 +193,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     trk.add_argument(
         "--dt", type=float, default=1e-3, metavar="S", help="integration step [s] (default 0.001)"
+    )
+    trk.add_argument(
+        "--reading",
+        choices=READINGS,
+        default="acceleration",
+        help="how fuzzy-ct reads the FLC output / inputs (scara_pin.control_readings; default acceleration)",
     )
     trk.add_argument("--seed", type=int, default=0, help="noise seed")
     trk.add_argument("--compare", action="store_true", help="also run the other controllers, side by side")

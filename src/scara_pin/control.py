@@ -234,8 +234,16 @@ class FuzzyComputedTorque(Controller):
 
     def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the acceleration correction u."""
-        u = _fuzzy_u(self.fis, self.gains, q_d - q, v_d - v)
-        return _inverse_dynamics(self.model, self.batch_dynamics, q, v, a_d + u), u
+        u = self.correction(q_d - q, v_d - v)
+        return self.torque(q, v, a_d + u), u
+
+    def correction(self, e: Array, de: Array) -> Array:
+        """Return the scaled TSK output G_out · TSK(G_e e, G_de ė), ``(3,)`` or ``(B, 3)``."""
+        return _fuzzy_u(self.fis, self.gains, e, de)
+
+    def torque(self, q: Array, v: Array, a_cmd: Array) -> Array:
+        """Return the model's τ = D(q) a_cmd + h(q, q̇) + f(q̇) + g(q) for a commanded acceleration."""
+        return _inverse_dynamics(self.model, self.batch_dynamics, q, v, a_cmd)
 
     def describe(self) -> dict[str, Any]:
         """JSON-ready definition."""

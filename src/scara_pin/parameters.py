@@ -263,21 +263,21 @@ def _build_assumptions() -> tuple[Assumption, ...]:
             "position_lower, position_upper",
             f"±{_fmt(hi[0])}, ±{_fmt(hi[1])}, [{_fmt(lo[2])}, {_fmt(hi[2])}]",
             "rad, rad, m",
-            "assumed: ±170°, ±150° (typical SCARA), stroke holds the thesis ramp 0.02 t over 10 s",
+            "assumed: ±170°, ±150° (typical SCARA), stroke holds the assumed ramp 0.02 t m over 10 s",
         ),
         Assumption(
             "q̇ limits",
             "velocity_limit",
             ", ".join(map(_fmt, p.velocity_limit)),
             "rad/s, rad/s, m/s",
-            "assumed: about 6× the thesis trajectory's peak speed",
+            "assumed: about 6× the assumed trajectory's peak speed",
         ),
         Assumption(
             "τ limits",
             "effort_limit",
             ", ".join(map(_fmt, p.effort_limit)),
             "N·m, N·m, N",
-            "assumed: drive peak torque × N, ample for the thesis scenario",
+            "assumed: drive peak torque × N, ample for the assumed scenario",
         ),
     )
 

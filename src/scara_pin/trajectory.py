@@ -4,8 +4,10 @@ Every trajectory is a frozen dataclass called as ``traj(t)`` with ``t`` a float 
 shape ``(N,)``; it returns ``(q_d, v_d, a_d)``, each ``(3,)`` or ``(N, 3)`` (time-major), in
 [rad, rad, m] and their first and second time derivatives.
 
-- :class:`ThesisTrajectory` — thesis §1.5 / Fig. 4.4-4.15: sinusoids for the two revolute
-  joints, a ramp for the prismatic joint (q1d = q2d = 0.5 sin t rad, q3d = 0.02 t m);
+- :class:`ThesisTrajectory` — the kind of motion of thesis §1.5 / Fig. 4.4-4.15: sinusoids for
+  the two revolute joints, a ramp for the prismatic joint. The thesis gives no amplitude,
+  frequency or slope; the defaults (q1d = q2d = 0.5 sin t rad, q3d = 0.02 t m) are
+  assumptions (:data:`scara_pin.assumptions.REGISTRY`, ``scenario.*``);
 - :class:`CircleTrajectory` — a Cartesian circle of the end effector through the closed-form
   IK (as in the thesis's ref. [1]);
 - :class:`QuinticTrajectory` — a rest-to-rest quintic point-to-point move.
@@ -53,18 +55,22 @@ class Trajectory(ABC):
 
 @dataclass(frozen=True)
 class ThesisTrajectory(Trajectory):
-    """The thesis scenario (§1.5, Fig. 4.4-4.15): q_i = A_i sin(ω_i t) + b_i t + c_i.
+    """The thesis's kind of motion (§1.5, Fig. 4.4-4.15): q_i = A_i sin(ω_i t) + b_i t + c_i.
+
+    The thesis says only "sinusoidal for the two revolute joints, and linear function for the
+    prismatic joint" (§1.5), the same sinusoid on joints 1 and 2 (Fig. 4.6). Every default
+    below is an assumption (``scenario.*`` in :data:`scara_pin.assumptions.REGISTRY`).
 
     Parameters
     ----------
     amplitude : tuple of 3 float
-        Sinusoid amplitudes A_i in [rad, rad, m]; default (0.5, 0.5, 0).
+        Sinusoid amplitudes A_i in [rad, rad, m]; assumed default (0.5, 0.5, 0).
     omega : tuple of 3 float
-        Angular frequencies ω_i in [rad/s]; default 1 rad/s.
+        Angular frequencies ω_i in [rad/s]; assumed default 1 rad/s.
     rate : tuple of 3 float
-        Ramp slopes b_i in [rad/s, rad/s, m/s]; default (0, 0, 0.02): q3d = 0.02 t m.
+        Ramp slopes b_i in [rad/s, rad/s, m/s]; assumed default (0, 0, 0.02): q3d = 0.02 t m.
     offset : tuple of 3 float
-        Constants c_i in [rad, rad, m]; default 0, so q_d(0) = 0.
+        Constants c_i in [rad, rad, m]; assumed default 0, so q_d(0) = 0.
     """
 
     amplitude: Triple = (0.5, 0.5, 0.0)
@@ -196,6 +202,9 @@ class CircleTrajectory(Trajectory):
 
 def scenario(name: str, params: ScaraParameters | None = None) -> Trajectory:
     """Return the named scenario: ``"thesis"``, ``"circle"`` or ``"p2p"``.
+
+    ``"thesis"`` is :class:`ThesisTrajectory` with its assumed defaults (the thesis gives the
+    shape of the motion, not its values).
 
     Raises
     ------
