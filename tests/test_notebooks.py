@@ -48,6 +48,7 @@ EXPECTED = [
     "04_robustness",
     "05_playback",
     "06_tuning_and_sweeps",
+    "10_reproduction",
 ]
 FIGURES = {
     "01_model_and_errata": 2,
@@ -55,6 +56,7 @@ FIGURES = {
     "03_thesis_reproduction": 3,
     "04_robustness": 5,
     "06_tuning_and_sweeps": 2,
+    "10_reproduction": 2,
 }
 """Figures (``image/png`` outputs) each notebook must display."""
 

@@ -45,10 +45,12 @@ from .tsk import TSKFis, thesis_fis
 
 __all__ = [
     "CONTROLLER_NAMES",
+    "DEFAULT_AXES",
     "MAP_CONTROLLERS",
     "REALISTIC_MISMATCH",
     "SENSOR_NOISE",
     "THESIS_BOUND",
+    "Case",
     "ControllerBank",
     "FisLinearity",
     "MapAxis",
@@ -58,6 +60,8 @@ __all__ = [
     "headline_rows",
     "make_named_controller",
     "matched_pd",
+    "mismatched",
+    "other_scenarios",
     "plot_sensitivity",
     "run_cases",
     "sensitivity_maps",
