@@ -68,6 +68,9 @@ def test_track_table_header_names_the_assumptions(capsys: pytest.CaptureFixture[
     assert main(["track", "--duration", "1", "--reading", "velocity"]) == 0
     first = capsys.readouterr().out.splitlines()[0]
     assert first.startswith("assumed, not given by the thesis:") and "0.5 sin(1 t) rad" in first
+    assert main(["track", "--duration", "1", "--scenario", "p2p"]) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert "the p2p scenario's values; 1 s" in first and "sin" not in first
 
 
 LABELS = re.compile(

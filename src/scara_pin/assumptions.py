@@ -110,14 +110,26 @@ class AssumptionRegistry:
             rows.append(f"| `{a.key}` | {_text(a.value)} | {a.unit} | {a.why} | {a.thesis} |")
         return "\n".join(rows) + "\n"
 
-    def summary(self) -> str:
-        """One line naming the assumptions a default thesis-scenario run rests on (CLI header)."""
+    def summary(self, scenario: str = "thesis", duration: float = DEFAULT_DURATION) -> str:
+        """One line naming the assumptions a run rests on (the ``scara-pin track`` header).
+
+        Parameters
+        ----------
+        scenario : str
+            The scenario's name; only ``"thesis"`` has its values spelled out.
+        duration : float
+            Simulated time of the run in [s].
+        """
         traj = ThesisTrajectory()
         A, w, b = traj.amplitude, traj.omega, traj.rate
         bw = self["gains.fuzzy-ct.bandwidth"].value
+        motion = (
+            f"q_d = {A[0]:g} sin({w[0]:g} t) rad (joints 1-2), {b[2]:g} t m (joint 3)"
+            if scenario == "thesis"
+            else f"the {scenario} scenario's values"
+        )
         return (
-            f"assumed, not given by the thesis: q_d = {A[0]:g} sin({w[0]:g} t) rad (joints 1-2), "
-            f"{b[2]:g} t m (joint 3); start {self['start_state'].value}; "
+            f"assumed, not given by the thesis: {motion}; {duration:g} s, start {self['start_state'].value}; "
             f"control every {self['control_period'].value * 1e3:g} ms; fuzzy-ct gains G1-G9 from "
             f"ω = {bw['omega']:g} rad/s, ζ = {bw['zeta']:g}; membership shapes, consequents other "
             "than PS, plant masses/drives/friction/limits (scara_pin.assumptions; --json lists all)"

@@ -113,7 +113,7 @@ def _track(args: argparse.Namespace) -> int:
         out["assumptions"] = REGISTRY.to_dict()
         print(json.dumps(out, indent=2))
     else:
-        print(REGISTRY.summary())
+        print(REGISTRY.summary(args.scenario, args.duration))
         print(metric_table(metrics))
         print()
         print(comparison_table([m for _, m in runs]))
