@@ -15,7 +15,7 @@ Errors are reported per joint in [rad, rad, m], over the whole run and over t â‰
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -35,7 +35,7 @@ from .control import (
     make_controller,
 )
 from .control_readings import make_reading
-from .exceptions import MissingDependencyError, ParameterError
+from .exceptions import MissingDependencyError, ParameterError, SimulationDivergedError
 from .metrics import REFERENCE_ERRORS, STEADY_FROM, tracking_metrics
 from .parameters import ScaraParameters
 from .robot import Robot, load_robot
@@ -261,6 +261,15 @@ def _from_result(result: Any) -> Outcome:
     )
 
 
+def _run(plant: Robot, controller: Controller, trajectory: Trajectory, duration: float, **kw: Any) -> Outcome:
+    """One :func:`simulate` run as an :class:`Outcome`; a diverged run gets infinite errors."""
+    try:
+        return _from_result(simulate(plant, controller, trajectory, duration, **kw))
+    except SimulationDivergedError:
+        inf = np.full(3, np.inf)
+        return Outcome(inf, inf, inf, np.inf)
+
+
 @dataclass(frozen=True)
 class MapAxis:
     """One axis of the sensitivity maps: name, label with SI unit, and its grid."""
@@ -338,9 +347,8 @@ def _bank_run(
         g, kp, kd = _pair_gains(omegas)
         fuzzy, ctpd = FuzzyComputedTorque(model, gains=g), ComputedTorquePD(model, kp=kp, kd=kd)
     both = plants + plants
-    res = simulate_batch(
-        both, ControllerBank([(fuzzy, n), (ctpd, n)]), trajectory, duration, record="metrics"
-    )
+    bank = ControllerBank([(fuzzy, n), (ctpd, n)])
+    res = simulate_batch(both, bank, trajectory, duration, record="metrics", on_divergence="mark")
     out = _from_batch(res, both)
     return out[:n], out[n:]
 
@@ -406,9 +414,7 @@ def sensitivity_maps(
             v_d0 = default(0.0)[1]
             runs = {
                 name: [
-                    _from_result(
-                        simulate(model, make_named_controller(name, model), default, duration, v0=v_d0 * x)
-                    )
+                    _run(model, make_named_controller(name, model), default, duration, v0=v_d0 * x)
                     for x in a.values
                 ]
                 for name in MAP_CONTROLLERS
@@ -447,14 +453,12 @@ def run_cases(
     duration: float = DEFAULT_DURATION,
     *,
     model: Robot | None = None,
-    record: Callable[[str, str, Any], None] | None = None,
 ) -> dict[tuple[str, str], Outcome]:
     """Run every controller on every case; the controllers' model is always nominal.
 
     Cases that start at rest without an offset share one :func:`simulate_batch` per noise
     setting (a :class:`ControllerBank` of all controllers); the others use
-    :func:`simulate`. ``record(case, controller, result)`` receives each full
-    :class:`~scara_pin.result.SimulationResult` of the latter.
+    :func:`simulate`. A run that diverges counts with infinite errors.
     """
     traj = trajectory or ThesisTrajectory()
     model = model or _load(ScaraParameters())
@@ -465,7 +469,9 @@ def run_cases(
         plants = [model if c.plant == model.params else _load(c.plant) for c in group]
         bank = ControllerBank([(make_named_controller(n, model), len(group)) for n in controllers])
         rows = plants * len(controllers)
-        res = simulate_batch(rows, bank, traj, duration, record="metrics", noise_std=noise)
+        res = simulate_batch(
+            rows, bank, traj, duration, record="metrics", noise_std=noise, on_divergence="mark"
+        )
         outs = _from_batch(res, rows)
         for i, name in enumerate(controllers):
             for j, c in enumerate(group):
@@ -476,7 +482,7 @@ def run_cases(
         plant = model if c.plant == model.params else _load(c.plant)
         q_d0, v_d0, _ = traj(0.0)
         for name in controllers:
-            result = simulate(
+            out[(c.label, name)] = _run(
                 plant,
                 make_named_controller(name, model),
                 traj,
@@ -485,9 +491,6 @@ def run_cases(
                 v0=v_d0 if c.on_trajectory else None,
                 noise_std=c.noise,
             )
-            if record is not None:
-                record(c.label, name, result)
-            out[(c.label, name)] = _from_result(result)
     return out
 
 
@@ -587,7 +590,7 @@ def other_scenarios(duration: float = DEFAULT_DURATION) -> dict[str, Outcome]:
     model = _load(ScaraParameters())
     out = {}
     for name, traj in (("circle", CircleTrajectory()), ("p2p", QuinticTrajectory())):
-        out[name] = _from_result(simulate(model, FuzzyComputedTorque(model), traj, duration))
+        out[name] = _run(model, FuzzyComputedTorque(model), traj, duration)
     return out
 
 
