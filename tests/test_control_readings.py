@@ -75,7 +75,7 @@ def test_bad_readings_are_refused(robot: Robot) -> None:
         make_reading("jerk", robot)
 
 
-@pytest.mark.parametrize("name", ["velocity", "position"])
+@pytest.mark.parametrize("name", ["velocity", "position", "degrees"])
 def test_reading_tracks_and_describes_itself(robot: Robot, name: str) -> None:
     ctrl = make_reading(name, robot)
     assert isinstance(ctrl, FuzzyComputedTorque) and ctrl.describe()["reading"] == name

@@ -100,6 +100,11 @@ def test_maps_show_the_transient_and_the_bandwidth(small_maps: Any) -> None:
     assert om.holds("fuzzy-ct").tolist() == np.all(om.whole[0] <= 0.012, axis=1).tolist()
 
 
+def test_unknown_axis_is_refused() -> None:
+    with pytest.raises(ParameterError, match="unknown sensitivity axis"):
+        sensitivity_maps((MapAxis("colour", "colour [-]", (1.0,)),), duration=0.1)
+
+
 def test_sensitivity_figure_content(small_maps: Any) -> None:
     pytest.importorskip("matplotlib")
     for joint, unit in ((0, "[rad]"), (2, "[m]")):

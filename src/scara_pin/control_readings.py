@@ -10,9 +10,9 @@ output u = G_out · TSK(G_e e, G_de ė) as an acceleration correction. The other
   inner velocity loop, q̈_cmd = q̈_d + K_v (q̇_d + u - q̇);
 - ``"position"`` (:class:`FuzzyPositionCorrection`): u corrects the position reference of an
   inner PD, q̈_cmd = q̈_d + K_p (q_d + u - q) + K_d (q̇_d - q̇);
-- ``"degrees"`` (:func:`degree_gains`): the acceleration reading with the errors entering
-  the universe in degrees (joints 1-2) and millimetres (joint 3), G_e = 180/π per rad and
-  1000 per m, so the universe [-90, 90] saturates at 90° and 90 mm.
+- ``"degrees"`` (:class:`FuzzyDegreeInputs`, :func:`degree_gains`): the acceleration reading
+  with the errors entering the universe in degrees (joints 1-2) and millimetres (joint 3),
+  G_e = 180/π per rad and 1000 per m, so the universe [-90, 90] saturates at 90° and 90 mm.
 
 Each is then τ = D(q) q̈_cmd + h(q, q̇) + f(q̇) + g(q) on the controller's model. All gains are
 set so that the small-signal error dynamics are the same, ë + 2ζω ė + ω² e = 0 (ω = 25 rad/s,
@@ -32,10 +32,11 @@ from numpy.typing import ArrayLike, NDArray
 from .control import BatchDynamics, FuzzyComputedTorque, FuzzyGains
 from .exceptions import ParameterError
 from .robot import Robot
-from .tsk import TSKFis
+from .tsk import TSKFis, thesis_fis
 
 __all__ = [
     "READINGS",
+    "FuzzyDegreeInputs",
     "FuzzyPositionCorrection",
     "FuzzyVelocityCorrection",
     "degree_gains",
@@ -156,6 +157,33 @@ class FuzzyPositionCorrection(_Reading):
         return self.torque(q, v, a_d + self.kp * (e + u) + self.kd * de), u
 
 
+class FuzzyDegreeInputs(FuzzyComputedTorque):
+    """The acceleration reading with the errors entering the universe in degrees and mm.
+
+    The gains are :func:`degree_gains` (ω [rad/s], ζ as for the default loop); ``describe()``
+    names the reading.
+    """
+
+    reading = "degrees"
+
+    def __init__(
+        self,
+        model: Robot,
+        omega: ArrayLike = 25.0,
+        zeta: ArrayLike = 1.0,
+        fis: TSKFis | None = None,
+        period: float = 1e-3,
+        batch_dynamics: BatchDynamics = "closed-form",
+    ) -> None:
+        fis = fis or thesis_fis()
+        gains = degree_gains(omega, zeta, fis)
+        super().__init__(model, gains=gains, fis=fis, period=period, batch_dynamics=batch_dynamics)
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready definition, with the reading."""
+        return super().describe() | {"reading": self.reading}
+
+
 def _positive(x: ArrayLike, name: str) -> Array:
     arr: Array = np.broadcast_to(np.asarray(x, dtype=np.float64), (3,)).copy()
     if not np.all(np.isfinite(arr) & (arr > 0)):
@@ -189,5 +217,5 @@ def make_reading(
     if name == "position":
         return FuzzyPositionCorrection(model, omega=omega, zeta=zeta)
     if name == "degrees":
-        return FuzzyComputedTorque(model, gains=degree_gains(omega, zeta))
+        return FuzzyDegreeInputs(model, omega=omega, zeta=zeta)
     raise ParameterError(f"unknown reading {name!r}; choose one of {', '.join(READINGS)}")
