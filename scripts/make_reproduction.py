@@ -49,6 +49,7 @@ REPO = Path(__file__).resolve().parents[1]
 REPORT = REPO / "docs" / "reproduction.md"
 FIGURES = {
     0: REPO / "docs" / "reproduction" / "sensitivity_joint1.png",
+    1: REPO / "docs" / "reproduction" / "sensitivity_joint2.png",
     2: REPO / "docs" / "reproduction" / "sensitivity_joint3.png",
 }
 UNITS = ("rad", "rad", "m")
@@ -94,31 +95,35 @@ def headline_table(out: dict[tuple[str, str], Outcome], cases: Sequence[Case]) -
 
 
 def map_table(m: SensitivityMap) -> str:
-    """Return the Markdown table of one sensitivity map (joints 1 and 3)."""
+    """Return the Markdown table of one sensitivity map (every joint, both windows)."""
     head = (
-        f"| {m.axis.label} | fuzzy-ct whole: j1 [rad], j3 [m] | fuzzy-ct t ≥ 1 s: j1, j3 | ct-pd whole: j1, "
-        "j3 "
-        "| ct-pd t ≥ 1 s: j1, j3 | ≤ 0.012 (fuzzy-ct / ct-pd) |\n|---:|---|---|---|---|---|\n"
+        f"| {m.axis.label} | fuzzy-ct whole: j1 [rad], j2 [rad], j3 [m] | fuzzy-ct t ≥ 1 s: j1, j2, j3 "
+        "| ct-pd whole: j1, j2, j3 | ct-pd t ≥ 1 s: j1, j2, j3 | ≤ 0.012 (fuzzy-ct / ct-pd) "
+        "| Δ whole, worst joint |\n|---:|---|---|---|---|---|---:|\n"
     )
     ok_f, ok_c = m.holds("fuzzy-ct"), m.holds("ct-pd")
     rows = []
     for i, x in enumerate(m.axis.values):
-        cells = [f"{e(a[c, i, 0])}, {e(a[c, i, 2])}" for c in range(2) for a in (m.whole, m.steady)]
+        cells = [", ".join(map(e, a[c, i])) for c in range(2) for a in (m.whole, m.steady)]
         mark = f"{'yes' if ok_f[i] else '**no**'} / {'yes' if ok_c[i] else '**no**'}"
-        rows.append(f"| {x:g} | " + " | ".join(cells) + f" | {mark} |")
+        r, j = worst_difference(m.whole[0, i], m.whole[1, i])
+        delta = f"{100 * r:.0f} % (j{j + 1})" if np.isfinite(r) else "∞"
+        rows.append(f"| {x:g} | " + " | ".join(cells) + f" | {mark} | {delta} |")
     return head + "\n".join(rows) + "\n"
 
 
 def region(m: SensitivityMap, controller: str = "fuzzy-ct") -> str:
     """Describe the grid values of ``m`` where ``controller`` keeps every joint ≤ 0.012."""
     ok = m.holds(controller)
+    found = re.search(r"\[([^\]]+)\]$", m.axis.label)
+    unit = f" {found.group(1)}" if found and found.group(1) != "-" else ""
     vals = [f"{x:g}" for x, good in zip(m.axis.values, ok, strict=True) if good]
     bad = [f"{x:g}" for x, good in zip(m.axis.values, ok, strict=True) if not good]
     if not bad:
-        return f"holds at every grid value ({', '.join(vals)})"
+        return f"holds at every grid value ({', '.join(vals)}{unit})"
     if not vals:
-        return f"fails at every grid value ({', '.join(bad)})"
-    return f"holds at {', '.join(vals)}; fails at {', '.join(bad)}"
+        return f"fails at every grid value ({', '.join(bad)}{unit})"
+    return f"holds at {', '.join(vals)}{unit}; fails at {', '.join(bad)}{unit}"
 
 
 def response_time(result: Any, joint: int = 0, level: float = 1e-3) -> float:
@@ -157,6 +162,32 @@ def differs(a: Outcome, b: Outcome) -> bool:
         if np.any(big & ~(r <= MEASURABLE)):
             return True
     return False
+
+
+def worst_difference(f: Any, c: Any) -> tuple[float, int]:
+    """Largest relative difference of ``f`` from ``c`` over the joints (values above 1e-9) and its joint."""
+    best, joint = 0.0, 0
+    for j in range(3):
+        if max(f[j], c[j]) > 1e-9:
+            r = abs(f[j] - c[j]) / c[j] if c[j] > 0 and np.isfinite(f[j] - c[j]) else np.inf
+            if r > best:
+                best, joint = r, j
+    return best, joint
+
+
+def map_differences(maps: dict[str, SensitivityMap]) -> str:
+    """Summarise where fuzzy-ct and ct-pd differ by more than :data:`MEASURABLE` (whole run)."""
+    points = [(m, i) for m in maps.values() for i in range(len(m.axis.values))]
+    diffs = [(worst_difference(m.whole[0, i], m.whole[1, i]), m, i) for m, i in points]
+    over = [d for d in diffs if d[0][0] > MEASURABLE]
+    if not over:
+        return f"none of the {len(points)} grid points"
+    (r, j), m, i = max(over, key=lambda d: d[0][0])
+    return (
+        f"{len(over)} of {len(points)} grid points; the largest, {100 * r:.0f} %, at "
+        f"{m.axis.label} = {m.axis.values[i]:g} (joint {j + 1}: {e(m.whole[0, i, j])} vs "
+        f"{e(m.whole[1, i, j])} {UNITS[j]})"
+    )
 
 
 def rel(a: float, b: float) -> str:
@@ -290,15 +321,14 @@ def render() -> tuple[str, str, dict[str, SensitivityMap]]:
         "## How far the claim holds: sensitivity maps",
         "",
         "One assumption varied at a time, the others at their defaults; robots start at rest at q_d(0) "
-        "except on the start-state axis; the plant axes change the plant only. Figures: joint 1 "
-        "(`docs/reproduction/sensitivity_joint1.png`) and joint 3 "
-        "(`docs/reproduction/sensitivity_joint3.png`); "
-        "green: fuzzy-ct keeps every joint ≤ 0.012 over the whole run. Joint 2 follows joint 1.",
+        "except on the start-state axis; the plant axes change the plant only. One figure per joint "
+        "(`docs/reproduction/sensitivity_joint{1,2,3}.png`): solid whole run, dashed t ≥ 1 s; green where "
+        "fuzzy-ct keeps that joint ≤ 0.012 over the whole run (the tables mark where every joint does).",
         "",
-        "![max |e1| against each assumption](reproduction/sensitivity_joint1.png)",
-        "",
-        "![max |e3| against each assumption](reproduction/sensitivity_joint3.png)",
-        "",
+        *(
+            f"![max |e{j + 1}| against each assumption](reproduction/{path.name})\n"
+            for j, path in FIGURES.items()
+        ),
     ]
     for m in maps.values():
         L += [
@@ -374,7 +404,9 @@ def render() -> tuple[str, str, dict[str, SensitivityMap]]:
         "in "
         f"{'; '.join(measurable['fuzzy-ct']) or 'none of these runs'}; they coincide within that in "
         f"{'; '.join(same) or 'none'}. `fuzzy-pd` vs its PD twin: "
-        f"{'; '.join(measurable['fuzzy-pd']) or 'none of these runs'}.",
+        f"{'; '.join(measurable['fuzzy-pd']) or 'none of these runs'}. In the sensitivity maps the "
+        f"whole-run maxima of `fuzzy-ct` and `ct-pd` differ by more than {100 * MEASURABLE:.0f} % on some "
+        f"joint at {map_differences(maps)} (column Δ of the map tables).",
         "",
         "## Assumptions",
         "",
