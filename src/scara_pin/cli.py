@@ -62,19 +62,19 @@ def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
     from .simulation import simulate
     from .trajectory import scenario
 
-    nominal = ScaraParameters()
-    plant_params = nominal.with_payload(args.payload).with_mass_error(args.mass_error)
-    model = load_robot(params=nominal)
-    plant = model if plant_params == nominal else load_robot(params=plant_params)
-    controller = make_controller(name, model)
+    params = ScaraParameters()
+    nominal = load_robot(params=params)  # the controller's model
+    # the plant is always its own Robot: plant and controller never share a pinocchio.Data
+    plant = load_robot(params=params.with_payload(args.payload).with_mass_error(args.mass_error))
+    controller = make_controller(name, nominal)
     if name == "fuzzy-ct" and args.reading != "acceleration":
         from .control_readings import make_reading
 
-        controller = make_reading(args.reading, model)
+        controller = make_reading(args.reading, nominal)
     result = simulate(
         plant,
         controller,
-        scenario(args.scenario, nominal),
+        scenario(args.scenario, params),
         args.duration,
         args.dt,
         noise_std=args.noise if args.noise > 0 else None,
