@@ -10,6 +10,7 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from functools import partial
 from typing import Any
 
 from .cli_sweep import add_commands
@@ -55,26 +56,24 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
-    from .control import make_controller
+    from .control_readings import make_track_controller
     from .metrics import tracking_metrics
     from .parameters import ScaraParameters
     from .robot import load_robot
     from .simulation import simulate
     from .trajectory import scenario
 
-    params = ScaraParameters()
-    nominal = load_robot(params=params)  # the controller's model
-    # the plant is always its own Robot: plant and controller never share a pinocchio.Data
-    plant = load_robot(params=params.with_payload(args.payload).with_mass_error(args.mass_error))
-    controller = make_controller(name, nominal)
-    if name == "fuzzy-ct" and args.reading != "acceleration":
-        from .control_readings import make_reading
+    make_controller = partial(make_track_controller, reading=args.reading)
 
-        controller = make_reading(args.reading, nominal)
+    nominal = ScaraParameters()
+    plant_params = nominal.with_payload(args.payload).with_mass_error(args.mass_error)
+    model = load_robot(params=nominal)
+    plant = model if plant_params == nominal else load_robot(params=plant_params)
+    controller = make_controller(name, model)
     result = simulate(
         plant,
         controller,
-        scenario(args.scenario, params),
+        scenario(args.scenario, nominal),
         args.duration,
         args.dt,
         noise_std=args.noise if args.noise > 0 else None,

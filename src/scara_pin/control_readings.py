@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .control import BatchDynamics, FuzzyComputedTorque, FuzzyGains
+from .control import BatchDynamics, Controller, FuzzyComputedTorque, FuzzyGains, make_controller
 from .exceptions import ParameterError
 from .robot import Robot
 from .tsk import TSKFis, thesis_fis
@@ -41,6 +41,7 @@ __all__ = [
     "FuzzyVelocityCorrection",
     "degree_gains",
     "make_reading",
+    "make_track_controller",
 ]
 
 Array = NDArray[np.float64]
@@ -219,3 +220,20 @@ def make_reading(
     if name == "degrees":
         return FuzzyDegreeInputs(model, omega=omega, zeta=zeta)
     raise ParameterError(f"unknown reading {name!r}; choose one of {', '.join(READINGS)}")
+
+
+def make_track_controller(name: str, model: Robot, reading: str = "acceleration") -> Controller:
+    """:func:`~scara_pin.control.make_controller`, with ``fuzzy-ct`` under the given ``reading``.
+
+    Used by ``scara-pin track --reading``; the other controllers ignore ``reading``.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown controller or reading.
+    """
+    if reading not in READINGS:
+        raise ParameterError(f"unknown reading {reading!r}; choose one of {', '.join(READINGS)}")
+    if name == "fuzzy-ct" and reading != "acceleration":
+        return make_reading(reading, model)
+    return make_controller(name, model)
