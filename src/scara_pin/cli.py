@@ -10,7 +10,6 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
-from functools import partial
 from typing import Any
 
 from .cli_sweep import add_commands
@@ -56,14 +55,12 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
-    from .control_readings import make_track_controller
+    from .control_readings import make_track_controller as make_controller
     from .metrics import tracking_metrics
     from .parameters import ScaraParameters
     from .robot import load_robot
     from .simulation import simulate
     from .trajectory import scenario
-
-    make_controller = partial(make_track_controller, reading=args.reading)
 
     nominal = ScaraParameters()
     plant_params = nominal.with_payload(args.payload).with_mass_error(args.mass_error)
@@ -88,6 +85,8 @@ def _track(args: argparse.Namespace) -> int:
     if args.payload < 0 or args.mass_error <= -1 or args.noise < 0:
         raise ParameterError("need --payload >= 0 kg, --mass-error > -1 and --noise >= 0")
     names = [args.controller] + ([c for c in CONTROLLERS if c != args.controller] if args.compare else [])
+    if args.reading != "acceleration":  # fuzzy-ct under another reading of its FLC
+        names = [f"{n} {args.reading}" if n == "fuzzy-ct" else n for n in names]
     runs = [_track_one(name, args) for name in names]
     result, metrics = runs[0]
     if args.save:

@@ -222,18 +222,19 @@ def make_reading(
     raise ParameterError(f"unknown reading {name!r}; choose one of {', '.join(READINGS)}")
 
 
-def make_track_controller(name: str, model: Robot, reading: str = "acceleration") -> Controller:
-    """:func:`~scara_pin.control.make_controller`, with ``fuzzy-ct`` under the given ``reading``.
+def make_track_controller(name: str, model: Robot) -> Controller:
+    """:func:`~scara_pin.control.make_controller`, plus ``"fuzzy-ct READING"`` for the readings.
 
-    Used by ``scara-pin track --reading``; the other controllers ignore ``reading``.
+    ``"fuzzy-ct velocity"``, ``"fuzzy-ct position"``, ``"fuzzy-ct degrees"`` (and
+    ``"fuzzy-ct acceleration"``, the default loop) build :func:`make_reading`; any other name goes
+    to :func:`~scara_pin.control.make_controller`. Used by ``scara-pin track --reading``.
 
     Raises
     ------
     ParameterError
         For an unknown controller or reading.
     """
-    if reading not in READINGS:
-        raise ParameterError(f"unknown reading {reading!r}; choose one of {', '.join(READINGS)}")
-    if name == "fuzzy-ct" and reading != "acceleration":
+    kind, _, reading = name.partition(" ")
+    if kind == "fuzzy-ct" and reading:
         return make_reading(reading, model)
     return make_controller(name, model)

@@ -25,16 +25,14 @@ from numpy.typing import ArrayLike, NDArray
 from .assumptions import DEFAULT_DURATION
 from .batch import simulate_batch
 from .control import (
-    CONTROLLERS,
     PID,
     ComputedTorquePD,
     Controller,
     FuzzyComputedTorque,
     FuzzyGains,
     FuzzyPD,
-    make_controller,
 )
-from .control_readings import make_reading
+from .control_readings import make_track_controller
 from .exceptions import MissingDependencyError, ParameterError, SimulationDivergedError
 from .metrics import REFERENCE_ERRORS, STEADY_FROM, tracking_metrics
 from .parameters import ScaraParameters
@@ -159,12 +157,10 @@ def make_named_controller(name: str, model: Robot) -> Controller:
     ParameterError
         For an unknown name.
     """
-    if name in CONTROLLERS:
-        return make_controller(name, model)
-    if name.startswith("fuzzy-ct ") and name in CONTROLLER_NAMES:
-        return make_reading(name.split(" ", 1)[1], model)
     if name == "pd twin of fuzzy-pd":
         return matched_pd(FuzzyPD(), model)
+    if name in CONTROLLER_NAMES:
+        return make_track_controller(name, model)
     raise ParameterError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
 
 
