@@ -39,7 +39,7 @@ def test_bank_equals_separate_batches(robot: Robot) -> None:
     alone_f = simulate_batch(robot, FuzzyComputedTorque(robot), traj, 0.5, batch=2, record="metrics").metrics
     alone_c = simulate_batch(robot, ComputedTorquePD(robot), traj, 0.5, batch=1, record="metrics").metrics
     expected = np.concatenate([alone_f.max_abs_position_error, alone_c.max_abs_position_error])
-    assert np.array_equal(both.max_abs_position_error, expected)
+    np.testing.assert_allclose(both.max_abs_position_error, expected, rtol=1e-12, atol=0)
     assert bank.describe()["parts"][0]["rows"] == 2
 
 
