@@ -50,6 +50,7 @@ EXPECTED = [
     "06_tuning_and_sweeps",
     "07_symbolic_audit",
     "09_adaptive_and_fis",
+    "10_reproduction",
 ]
 FIGURES = {
     "01_model_and_errata": 2,
@@ -58,6 +59,7 @@ FIGURES = {
     "04_robustness": 5,
     "06_tuning_and_sweeps": 2,
     "09_adaptive_and_fis": 2,
+    "10_reproduction": 2,
 }
 """Figures (``image/png`` outputs) each notebook must display."""
 

@@ -15,6 +15,7 @@ from typing import Any
 from .cli_audit import add_command as add_audit_command
 from .cli_sweep import add_commands
 from .control import CONTROLLERS, FUZZY_CONTROLLERS
+from .control_readings import READINGS
 from .exceptions import ParameterError, ScaraPinError, ViewerError
 
 __all__ = ["main"]
@@ -80,11 +81,12 @@ def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
 
 
 def _controller_factory(args: argparse.Namespace) -> Any:
-    """Return ``make_controller`` with the TSK system of ``--fis FILE`` for the fuzzy loops."""
+    """Return the controller factory: ``--reading`` names, and ``--fis FILE`` for the fuzzy loops."""
     from .control import make_controller
+    from .control_readings import make_track_controller
 
     if args.fis is None:
-        return make_controller
+        return make_track_controller
     from .fis_import import load_fis
 
     fis = load_fis(args.fis)
@@ -98,7 +100,11 @@ def _track(args: argparse.Namespace) -> int:
         raise ParameterError("need --payload >= 0 kg, --mass-error > -1 and --noise >= 0")
     if args.fis is not None and args.controller not in FUZZY_CONTROLLERS:
         raise ParameterError(f"--fis needs a fuzzy --controller ({', '.join(FUZZY_CONTROLLERS)})")
+    if args.fis is not None and args.reading != "acceleration":
+        raise ParameterError("--reading applies to the thesis FIS; drop it with --fis FILE")
     names = [args.controller] + ([c for c in CONTROLLERS if c != args.controller] if args.compare else [])
+    if args.reading != "acceleration":  # fuzzy-ct under another reading of its FLC
+        names = [f"{n} {args.reading}" if n == "fuzzy-ct" else n for n in names]
     runs = [_track_one(name, args) for name in names]
     result, metrics = runs[0]
     if args.save:
@@ -114,12 +120,16 @@ def _track(args: argparse.Namespace) -> int:
 
         export_html(result, args.html)
         print(f"wrote {args.html}", file=sys.stderr)
+    from .assumptions import REGISTRY
+
     if args.json:
         out = metrics.to_dict()
         if args.compare:
             out["comparison"] = [m.to_dict() for _, m in runs[1:]]
+        out["assumptions"] = REGISTRY.to_dict()
         print(json.dumps(out, indent=2))
     else:
+        print(REGISTRY.summary(args.scenario, args.duration))
         print(metric_table(metrics))
         print()
         print(comparison_table([m for _, m in runs]))
@@ -204,6 +214,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     trk.add_argument(
         "--dt", type=float, default=1e-3, metavar="S", help="integration step [s] (default 0.001)"
+    )
+    trk.add_argument(
+        "--reading",
+        choices=READINGS,
+        default="acceleration",
+        help="how fuzzy-ct reads the FLC output / inputs (scara_pin.control_readings; default acceleration)",
     )
     trk.add_argument("--seed", type=int, default=0, help="noise seed")
     trk.add_argument("--compare", action="store_true", help="also run the other controllers, side by side")
