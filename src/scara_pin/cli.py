@@ -22,12 +22,10 @@ __all__ = ["main"]
 def _validate(args: argparse.Namespace) -> int:
     from . import URDF_PATH
     from .model_checks import check_model
-    from .parameters import ScaraParameters
     from .validation import cross_check
 
     path = args.urdf if args.urdf is not None else str(URDF_PATH)
-    params = ScaraParameters.from_urdf(path)
-    report = cross_check(params, samples=args.samples, seed=args.seed)
+    report = cross_check(urdf=path, samples=args.samples, seed=args.seed)
     physics = check_model(path, samples=min(args.samples, 100), seed=args.seed)
     passed = report.passed and physics.passed
     if args.json:

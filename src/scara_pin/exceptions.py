@@ -11,8 +11,10 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 
 __all__ = [
+    "LimitExceededError",
     "MissingDependencyError",
     "ModelStructureError",
+    "OutputPathError",
     "ParameterError",
     "ResultFileError",
     "ResultNotFoundError",
@@ -75,6 +77,34 @@ class ResultFileError(ScaraPinError, ValueError):
 
 class ViewerError(ScaraPinError, RuntimeError):
     """The meshcat viewer could not start or serve (e.g. no free port)."""
+
+
+class LimitExceededError(ScaraPinError, ValueError):
+    """An input would need more memory or time than a named limit allows (:mod:`scara_pin.limits`).
+
+    Attributes
+    ----------
+    limit : str
+        The limit's name.
+    value : float
+        What was requested.
+    maximum : int
+        The limit's current value.
+    """
+
+    def __init__(self, message: str, limit: str = "", value: float = 0.0, maximum: int = 0) -> None:
+        super().__init__(message, limit, value, maximum)
+        self.limit, self.value, self.maximum = limit, value, maximum
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class OutputPathError(ScaraPinError, OSError):
+    """An output path cannot be written (a directory, or no permission)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
 
 
 class SweepSpecError(ParameterError):

@@ -24,7 +24,8 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .exceptions import ModelStructureError, URDFNotFoundError
-from .urdf_io import pinocchio_model, read_urdf, yourdfpy_robot
+from .limits import check_count
+from .urdf_io import checked_models, read_urdf
 
 __all__ = ["TOLERANCES", "ModelCheckReport", "check_model", "example_robot_urdf"]
 
@@ -148,16 +149,23 @@ def check_model(urdf_path: str | PathLike[str], *, samples: int = 50, seed: int 
     Raises
     ------
     URDFNotFoundError, URDFError
-        Missing, malformed or unsafe file.
+        Missing, malformed or unsafe file; a diagnostic of Pinocchio's parser; a disagreement
+        between Pinocchio's model and yourdfpy's reading of the file; an inertia that is not
+        physical (:func:`scara_pin.urdf_io.check_parsers_agree`).
+    ParameterError
+        If ``samples`` or ``seed`` is not a non-negative integer (``samples`` >= 1).
     ModelStructureError
         A joint type the checks do not handle (floating, planar). Mimic joints follow their
         master in the forward-kinematics check and are free joints in Pinocchio's dynamics.
     """
+    if not isinstance(urdf_path, (str, PathLike)):
+        raise URDFNotFoundError(f"urdf_path must be a str or path-like, got {type(urdf_path).__name__}")
+    samples = check_count("samples", samples, limit="sample_size")
+    seed = check_count("seed", seed, minimum=0)
     path = Path(urdf_path)
     text = read_urdf(path)
-    model = pinocchio_model(text, source=str(path))
+    model, ydf = checked_models(text, source=str(path))
     data = model.createData()
-    ydf = yourdfpy_robot(text)
     moving = [j for j in ydf.robot.joints if j.type != "fixed"]
     unsupported = [
         f"{j.name} ({j.type})" for j in moving if j.type not in ("revolute", "continuous", "prismatic")

@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from .arrays import as_joint_array
 from .exceptions import ParameterError, StateError
 from .parameters import ScaraParameters
-from .urdf_io import pinocchio_model, read_urdf
+from .urdf_io import checked_models, pinocchio_model, read_urdf
 
 __all__ = ["WORLD", "Robot", "load_robot"]
 
@@ -104,8 +104,8 @@ class Robot:
             raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in checked]}")
         if checked[0].ndim == 1:
             single: Array = fn(*checked)
-            return single
-        return np.stack([fn(*row) for row in zip(*checked, strict=True)])
+            return _finite(single, checked, names)
+        return _finite(np.stack([fn(*row) for row in zip(*checked, strict=True)]), checked, names)
 
     def mass_matrix(self, q: ArrayLike) -> Array:
         """Joint-space inertia D(q) + N²J (CRBA, full symmetric), ``(3, 3)`` or ``(B, 3, 3)``."""
@@ -180,8 +180,12 @@ class Robot:
                 self._viscous * va + self._coulomb * np.sign(va)
             )
             return tau
-        arrays = self._checked((q, v, a), ("q", "v", "a")) if check else cast(list[Array], [q, v, a])
-        return self._parallel(pin.rneaInParallel, arrays) + self.friction(arrays[1], check=False)
+        if not check:
+            arrays = cast(list[Array], [q, v, a])
+            return self._parallel(pin.rneaInParallel, arrays) + self.friction(arrays[1], check=False)
+        arrays = self._checked((q, v, a), ("q", "v", "a"))
+        out = self._parallel(pin.rneaInParallel, arrays) + self.friction(arrays[1], check=False)
+        return _finite(out, arrays, ("q", "v", "a"))
 
     def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, *, check: bool = True) -> Array:
         """Acceleration q̈ = ABA(q, q̇, τ - f(q̇)) in [rad/s², rad/s², m/s²].
@@ -189,10 +193,12 @@ class Robot:
         Batches run on ``self.threads`` threads with ``pinocchio.abaInParallel``.
         ``check=False`` skips input validation (trusted float64 arrays of equal shape).
         """
-        qa, va, ta = (
-            self._checked((q, v, tau), ("q", "v", "tau")) if check else cast(list[Array], [q, v, tau])
-        )
-        return self._parallel(pin.abaInParallel, [qa, va, ta - self.friction(va, check=False)])
+        if not check:
+            qa, va, ta = cast(list[Array], [q, v, tau])
+            return self._parallel(pin.abaInParallel, [qa, va, ta - self.friction(va, check=False)])
+        qa, va, ta = self._checked((q, v, tau), ("q", "v", "tau"))
+        out = self._parallel(pin.abaInParallel, [qa, va, ta - self.friction(va, check=False)])
+        return _finite(out, [qa, va, ta], ("q", "v", "tau"))
 
     def end_effector_position(self, q: ArrayLike) -> Array:
         """Position of the end-effector point in the base frame in [m].
@@ -206,6 +212,35 @@ class Robot:
             return np.array(self.data.oMi[3].translation)
 
         return self._each(one, q, names=("q",))
+
+
+def _finite(out: Array, inputs: list[Array], names: tuple[str, ...]) -> Array:
+    """Return ``out``, or raise StateError if finite inputs gave non-finite dynamics (overflow)."""
+    if np.all(np.isfinite(out)):
+        return out
+    largest = ", ".join(
+        f"max |{n}| = {float(np.abs(a).max()):.3g}" for n, a in zip(names, inputs, strict=True)
+    )
+    raise StateError(
+        f"the dynamics overflow for this state ({largest}): the result is not finite. Give "
+        "physically meaningful values (speeds within a few times the joint speed limits)"
+    )
+
+
+def _check_finite_model(model: Any, params: ScaraParameters) -> None:
+    """Refuse parameters whose dynamics overflow: M(q) and g(q) finite, M positive definite."""
+    data = model.createData()
+    lo, hi = np.asarray(params.position_lower), np.asarray(params.position_upper)
+    for q in (0.5 * (lo + hi), lo, hi):
+        M = pin.crba(model, data, q)
+        g = pin.computeGeneralizedGravity(model, data, q)
+        sym = np.triu(M) + np.triu(M, 1).T
+        if not (np.all(np.isfinite(sym)) and np.all(np.isfinite(g))) or np.linalg.eigvalsh(sym)[0] <= 0.0:
+            raise ParameterError(
+                f"the parameters give non-finite or singular dynamics at q = {q.tolist()} "
+                f"(m1, m2, m3 = {params.m1:.3g}, {params.m2:.3g}, {params.m3:.3g} kg; "
+                f"l1, l2 = {params.l1:.3g}, {params.l2:.3g} m): use physically meaningful values"
+            )
 
 
 def load_robot(
@@ -222,15 +257,25 @@ def load_robot(
         Build the model for these parameters instead (via :meth:`ScaraParameters.to_urdf`),
         e.g. generic values for cross-checks. Give ``urdf_path`` or ``params``, not both.
 
+    A file is read by both parsers, and Pinocchio's model must agree with yourdfpy's reading of
+    the same file (:func:`scara_pin.urdf_io.check_parsers_agree`): every mass, centre of mass,
+    inertia, joint origin, axis and limit.
+
     Raises
     ------
     URDFNotFoundError, URDFError, ModelStructureError
-        On a missing, malformed, unsafe or wrongly shaped URDF.
+        On a missing, malformed, unsafe or wrongly shaped URDF, any diagnostic of Pinocchio's
+        parser, a disagreement of the two parsers, or an inertia that is not physical.
     ParameterError
-        If both ``urdf_path`` and ``params`` are given.
+        If both ``urdf_path`` and ``params`` are given, ``params`` is not a
+        :class:`ScaraParameters`, or its dynamics are not finite (e.g. m3 = 1e308 kg).
     """
     if urdf_path is not None and params is not None:
         raise ParameterError("load_robot takes urdf_path or params, not both: drop one of them")
+    if params is not None and not isinstance(params, ScaraParameters):
+        raise ParameterError(f"params must be a ScaraParameters, got {type(params).__name__}")
+    if urdf_path is not None and not isinstance(urdf_path, (str, PathLike)):
+        raise ParameterError(f"urdf_path must be a str or path-like, got {type(urdf_path).__name__}")
     path: Path | None = None
     if params is None:
         from . import URDF_PATH
@@ -238,9 +283,11 @@ def load_robot(
         path = Path(urdf_path) if urdf_path is not None else URDF_PATH
         text = read_urdf(path)
         params = ScaraParameters.from_urdf(path)
+        model, _ = checked_models(text, source=str(path))
     else:
         text = params.to_urdf()
-    model = pinocchio_model(text, source=str(path) if path else "ScaraParameters.to_urdf()")
+        model = pinocchio_model(text, source="ScaraParameters.to_urdf()")
+    _check_finite_model(model, params)
     model.armature = np.asarray(params.armature, dtype=np.float64)
     model.gravity.linear = np.array([0.0, 0.0, -params.g0])
     return Robot(model, params, text, path)

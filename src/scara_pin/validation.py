@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from os import PathLike
 from typing import Any
 
 import numpy as np
@@ -19,6 +20,8 @@ from numpy.typing import NDArray
 
 from . import closed_form as cf
 from .errata import ERRATA
+from .exceptions import ParameterError
+from .limits import check_count
 from .model_checks import ModelCheckReport, check_model
 from .parameters import GENERIC_PARAMETERS, ScaraParameters
 from .robot import Robot, load_robot
@@ -238,6 +241,7 @@ def _yourdfpy_fk_error(robot: Robot, q: Array) -> float:
 def cross_check(
     params: ScaraParameters | None = None,
     *,
+    urdf: str | PathLike[str] | None = None,
     samples: int = 1000,
     seed: int = 0,
     tolerance: float = 1e-10,
@@ -247,8 +251,13 @@ def cross_check(
     Parameters
     ----------
     params : ScaraParameters, optional
-        Arm to check; defaults to the shipped URDF's values. Use generic values (e.g.
-        :data:`GENERIC_PARAMETERS`, l1 ≠ l2 and m2 ≠ m3) to expose every typo.
+        Arm to check, built via :meth:`ScaraParameters.to_urdf`; defaults to the shipped URDF's
+        values. Use generic values (e.g. :data:`GENERIC_PARAMETERS`, l1 ≠ l2 and m2 ≠ m3) to
+        expose every typo.
+    urdf : str or path-like, optional
+        Check this URDF file itself instead: Pinocchio's model is built from the file (and must
+        agree with yourdfpy's reading of it, see :func:`scara_pin.load_robot`), the closed form
+        uses the parameters yourdfpy read. Give ``params`` or ``urdf``, not both.
     samples : int
         Number of seeded random states (q within limits, q̇ within speed limits).
     seed : int
@@ -261,8 +270,25 @@ def cross_check(
     CrossCheckReport
         ``passed`` is true when every corrected quantity is within ``tolerance`` and the
         printed forms deviate exactly where :data:`scara_pin.ERRATA` says.
+
+    Raises
+    ------
+    ParameterError
+        For both ``params`` and ``urdf``, or a bad ``samples``, ``seed`` or ``tolerance``.
+    URDFNotFoundError, URDFError, ModelStructureError
+        For a ``urdf`` that is missing, unsafe, not the thesis chain, or read differently by
+        the two parsers.
     """
-    robot = load_robot(params=params if params is not None else ScaraParameters())
+    if params is not None and urdf is not None:
+        raise ParameterError("cross_check takes params or urdf, not both: drop one of them")
+    samples = check_count("samples", samples, limit="sample_size")
+    seed = check_count("seed", seed, minimum=0)
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance > 0:
+        raise ParameterError(f"tolerance must be a number > 0, got {tolerance!r}")
+    if urdf is not None:
+        robot = load_robot(urdf)
+    else:
+        robot = load_robot(params=params if params is not None else ScaraParameters())
     q, v = random_states(robot.params, samples, seed)
     corrected: dict[str, float] = {}
     printed: dict[str, float] = {}
