@@ -1,22 +1,38 @@
 """The ``scara-pin`` command.
 
-Exit codes: 0 success (all checks passed), 1 a check failed, 2 bad input (a
-:class:`~scara_pin.exceptions.ScaraPinError`, reported on stderr without a traceback).
+Exit codes (the contract, also in the README):
+
+- 0: success (every check passed);
+- 1: a check failed (``validate`` found a disagreement);
+- 2: bad input: any :class:`~scara_pin.exceptions.ScaraPinError`, a path that cannot be read
+  or written, or a bad command line; one line ``scara-pin: error: ...`` on stderr;
+- 3: an internal error (a bug): one line naming the exception and where to report it;
+- 130: interrupted (Ctrl-C), the shell convention.
+
+No traceback is shown unless ``--debug`` is given. ``--json`` output is strict JSON: a value
+that is not a finite number is written as ``null`` and listed under ``non_finite_values``.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
+import traceback
 from collections.abc import Sequence
 from typing import Any
 
 from .cli_sweep import add_commands
 from .control import CONTROLLERS
 from .exceptions import ParameterError, ScaraPinError, ViewerError
+from .json_output import finite_json
 
-__all__ = ["main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_INTERNAL", "EXIT_OK", "REPORT_TO", "main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+"""Exit codes: pass, a check failed, bad input, internal error."""
+
+REPORT_TO = "the scara_pin issue tracker (README, Development)"
+"""Where internal errors are to be reported, named in their one-line message."""
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -30,14 +46,13 @@ def _validate(args: argparse.Namespace) -> int:
     passed = report.passed and physics.passed
     if args.json:
         print(
-            json.dumps(
+            finite_json(
                 {
                     "urdf": path,
                     "passed": passed,
                     "cross_check": report.to_dict(),
                     "check_model": physics.to_dict(),
-                },
-                indent=2,
+                }
             )
         )
     else:
@@ -101,7 +116,7 @@ def _track(args: argparse.Namespace) -> int:
         out = metrics.to_dict()
         if args.compare:
             out["comparison"] = [m.to_dict() for _, m in runs[1:]]
-        print(json.dumps(out, indent=2))
+        print(finite_json(out))
     else:
         print(metric_table(metrics))
         print()
@@ -147,6 +162,9 @@ def _parser() -> argparse.ArgumentParser:
         prog="scara-pin",
         description="The thesis SCARA arm in Pinocchio: validation, errata, tracking, playback, "
         "sweeps, tuning.",
+    )
+    parser.add_argument(
+        "--debug", action="store_true", help="show the full traceback of an error (for bug reports)"
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -221,15 +239,39 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit code."""
-    parser = _parser()
-    args = parser.parse_args(argv)
+    """Run the command line; return the exit code (0 pass, 1 failed, 2 bad input, 3 internal)."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in words  # accepted anywhere on the line
+    args = _parser().parse_args([w for w in words if w != "--debug"])  # exits 2 on a bad line
+    args.debug = debug
     try:
         code: int = args.func(args)
-    except ScaraPinError as e:
-        print(f"scara-pin: error: {e}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print("scara-pin: interrupted", file=sys.stderr)
+        return 130
+    except (ScaraPinError, OSError) as e:  # bad input, or a path that cannot be read or written
+        if args.debug:
+            traceback.print_exc()
+        print(f"scara-pin: error: {_one_line(e)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as e:  # a bug: never a raw traceback, unless --debug
+        if args.debug:
+            traceback.print_exc()
+        print(
+            f"scara-pin: internal error ({type(e).__name__}: {' '.join(_one_line(e).split())}); "
+            f"this is a bug, please report it to {REPORT_TO} with the output of the command run with --debug",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
     return code
+
+
+def _one_line(e: BaseException) -> str:
+    """Return the message of ``e`` (an OSError as 'what: path', without its errno prefix)."""
+    if isinstance(e, OSError) and not isinstance(e, ScaraPinError) and e.strerror:
+        where = f" '{e.filename}'" if e.filename is not None else ""
+        return f"{e.strerror}{where}"
+    return str(e) or type(e).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from .exceptions import MissingDependencyError, ParameterError
+from .json_output import finite_json
 
 __all__ = ["add_commands"]
 
@@ -130,7 +131,7 @@ def _tune(args: argparse.Namespace) -> int:
             "before": _evaluation(res.before),
             "after": _evaluation(res.after),
         }
-        print(json.dumps(out, indent=2))
+        print(finite_json(out))
         return 0
     on = "; ".join(f"payload {p:g} kg, mass error {e:g}" for p, e in variants)
     head = f"fuzzy-ct gains tuned on {args.scenario} ({args.duration:g} s), {res.rollouts} rollouts"

@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from .arrays import as_joint_array
 from .control import Controller
 from .exceptions import ParameterError, SimulationDivergedError
+from .limits import check_steps
 from .result import SimulationResult
 from .robot import WORLD, Robot
 from .trajectory import Trajectory
@@ -43,6 +44,7 @@ def _steps(duration: float, dt: float, period: float) -> tuple[int, int]:
         raise ParameterError(f"duration must be a positive number of seconds, got {duration!r}")
     if not (math.isfinite(dt) and dt > 0.0):
         raise ParameterError(f"dt must be a positive number of seconds, got {dt!r}")
+    check_steps(duration / dt, f"a run of {duration:g} s at dt = {dt:g} s")
     n = round(duration / dt)
     hold = round(period / dt)
     if hold < 1 or abs(hold * dt - period) > 1e-9 * period:

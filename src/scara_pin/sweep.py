@@ -137,7 +137,7 @@ def run_sweep(
     SweepSpecError
         For an invalid spec or spec file.
     SweepStoreError
-        If ``store`` belongs to another sweep.
+        If ``store`` belongs to another sweep, or another process is writing it.
     SweepError
         After every chunk has been tried, if some failed: it names each failing row and its
         inputs (``rows``, ``inputs``); the finished chunks are in the store.
@@ -146,6 +146,24 @@ def run_sweep(
     inputs = spec.inputs()
     chunks = spec.chunks(inputs)
     saved = SweepStore.open(store, spec, inputs) if store is not None else None
+    try:
+        return _run(spec, inputs, chunks, saved, executor, progress, threads, store)
+    finally:
+        if saved is not None:
+            saved.close()
+
+
+def _run(
+    spec: SweepSpec,
+    inputs: Columns,
+    chunks: list[NDArray[Any]],
+    saved: SweepStore | None,
+    executor: Executor | None,
+    progress: bool,
+    threads: int | None,
+    store: str | PathLike[str] | None,
+) -> SweepTable:
+    """Run the pending chunks of a sweep (:func:`run_sweep`, with the store open)."""
     finished = saved.finished() if saved is not None else {}
     variables = {k: v for k, v in inputs.items() if k != "row"}
     per_chunk = threads if threads is not None else (None if executor is None else 1)

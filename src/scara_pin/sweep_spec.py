@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 
 from .control import FuzzyComputedTorque, FuzzyGains
 from .exceptions import MissingDependencyError, ParameterError
+from .limits import check_limit, check_steps
 from .sweep_variables import (
     BANDWIDTH_DEFAULTS,
     BANDWIDTH_VARIABLES,
@@ -166,6 +167,17 @@ class SweepSpec:
             if not (round(t / self.dt) >= 1 and abs(round(t / self.dt) * self.dt - t) <= 1e-9 * t):
                 raise SweepSpecError(f"{what} {t} s must be a multiple of dt = {self.dt} s")
         check_int(self.chunk_size, "sweep.chunk_size", 1)
+        check_limit("chunk_rows", self.chunk_size, f"sweep.chunk_size = {self.chunk_size}")
+        if self.sample is not None:
+            check_limit("sample_size", self.sample.n, f"sample.n = {self.sample.n}")
+        sizes = " × ".join(str(len(v)) for _, v in self.grid) or "1"
+        check_limit(
+            "sweep_rows",
+            self.n_rows,
+            f"the sweep (grid {sizes} × sample {self.sample.n if self.sample else 1})",
+        )
+        steps = self.duration / self.dt
+        check_steps(steps, f"sweep.duration {self.duration:g} s at dt = {self.dt:g} s")
 
     @staticmethod
     def _scenario_checked(name: str) -> None:
@@ -267,6 +279,8 @@ def _toml(text: str, source: str) -> dict[str, Any]:
             out: dict[str, Any] = toml.loads(text)
         except toml.TOMLDecodeError as e:
             raise SweepSpecError(f"{source} is not valid TOML: {e}") from e
+        except RecursionError as e:
+            raise SweepSpecError(f"{source} nests arrays or tables too deeply to be a sweep spec") from e
         return out
     raise MissingDependencyError("reading TOML on Python 3.10 needs tomli: pip install 'scara-pin[sweep]'")
 
@@ -277,13 +291,27 @@ def load_spec(path: str | PathLike[str]) -> SweepSpec:
     Raises
     ------
     SweepSpecError
-        Missing file, invalid TOML, or an invalid spec (the message names the key).
+        Missing file, a directory, a binary (not UTF-8) file, invalid or too deeply nested TOML,
+        or an invalid spec (the message names the key).
+    LimitExceededError
+        If the file exceeds ``spec_bytes``, or the spec ``sweep_rows``, ``sample_size``,
+        ``chunk_rows`` or ``steps`` (:mod:`scara_pin.limits`).
     """
+    if not isinstance(path, (str, PathLike)):
+        raise SweepSpecError(f"a sweep spec path must be a str or path-like, got {type(path).__name__}")
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        if p.is_dir():
+            raise SweepSpecError(f"the sweep spec '{p}' is a directory; give a .toml file")
+        check_limit("spec_bytes", p.stat().st_size, f"the sweep spec '{p}'")
+        text = p.read_bytes().decode("utf-8")
     except OSError as e:
         raise SweepSpecError(f"cannot read the sweep spec '{p}': {e.strerror or e}") from e
+    except UnicodeDecodeError as e:
+        raise SweepSpecError(
+            f"the sweep spec '{p}' is not UTF-8 text ({e.reason} at byte {e.start}); a spec is a "
+            "TOML file (see examples/payload_sweep.toml)"
+        ) from e
     try:
         return SweepSpec.from_dict(_toml(text, f"'{p}'"))
     except SweepSpecError as e:

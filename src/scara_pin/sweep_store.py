@@ -6,21 +6,31 @@ Store layout (a directory)::
     chunk-000000.npz      one file per finished chunk: its row numbers and output columns
     chunk-000003.npz      ...
 
+    .sweep.lock           held (``flock``) by the one process writing the store
+
 Each chunk file is written atomically (temporary file, fsync, rename:
 :func:`scara_pin.result.atomic_write_bytes`) as soon as its chunk finishes, so a killed sweep
 leaves only whole chunks. Reopening a store checks the manifest: another spec (hash) or other
 sampled inputs (e.g. another NumPy) is refused with :class:`SweepStoreError`; finished chunks are
 loaded and not run again. Inputs are not stored per chunk: the spec regenerates them, and the
-inputs hash proves they are the same. One process writes a store at a time.
+inputs hash proves they are the same.
+
+One process writes a store at a time: :meth:`SweepStore.open` takes an exclusive lock on
+``.sweep.lock`` (released by :meth:`SweepStore.close`, or by the system when the process dies)
+and refuses a second writer, of the same spec or another. Only the lock holder removes the
+temporary files of killed writers. Readers (:func:`read_store`, :meth:`SweepStore.reader`) take
+no lock and never delete or create anything, so a store can be read while a sweep writes it.
 """
 
 from __future__ import annotations
 
 import csv
+import fcntl
 import hashlib
 import importlib
 import io
 import json
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from os import PathLike
@@ -30,8 +40,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .exceptions import MissingDependencyError, ParameterError
-from .result import atomic_write_bytes
+from .exceptions import MissingDependencyError, ParameterError, ScaraPinError
+from .result import atomic_write_bytes, read_npz
 from .sweep_rollout import OUTPUT_COLUMNS, empty_outputs
 from .sweep_spec import SweepSpec
 from .sweep_variables import Columns, SweepStoreError, Value
@@ -42,6 +52,9 @@ STORE_VERSION = 1
 """Version of the store layout written by :class:`SweepStore`."""
 _FORMAT = "scara-pin-sweep-store"
 _MANIFEST = "sweep.json"
+_LOCK = ".sweep.lock"
+_MANIFEST_BYTES = 16 * 2**20
+"""Largest manifest read [bytes]: specs are bounded by the limit ``spec_bytes``, far below."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,23 +189,42 @@ def assemble(inputs: Columns, finished: Mapping[int, Mapping[str, NDArray[Any]]]
 class SweepStore:
     """A directory of the finished chunks of one sweep (layout in the module docstring).
 
-    Build it with :meth:`open`.
+    Build a writer with :meth:`open` (use it as a context manager, or call :meth:`close`), a
+    reader with :meth:`reader`.
     """
 
-    def __init__(self, path: Path, chunks: Sequence[NDArray[np.int64]]) -> None:
+    def __init__(self, path: Path, chunks: Sequence[NDArray[np.int64]], lock: int | None = None) -> None:
         self.path = path
         self.chunks = list(chunks)
+        self._lock = lock
+
+    def __enter__(self) -> SweepStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Release the writer's lock (idempotent; a reader holds none)."""
+        if self._lock is not None:
+            os.close(self._lock)  # closing the descriptor releases the flock
+            self._lock = None
 
     @classmethod
     def open(cls, path: str | PathLike[str], spec: SweepSpec, inputs: Columns) -> SweepStore:
-        """Create the store, or reopen it for the same spec and inputs.
+        """Create the store, or reopen it for the same spec and inputs, as its only writer.
+
+        Takes the store's lock, checks or writes the manifest, then removes the temporary files
+        that killed writers left behind.
 
         Raises
         ------
         SweepStoreError
-            If ``path`` is a file, a non-empty directory without a manifest, or the store of
-            another sweep.
+            If ``path`` is a file, a non-empty directory without a manifest, the store of
+            another sweep, or another process is writing it.
         """
+        if not isinstance(path, (str, PathLike)):
+            raise SweepStoreError(f"a sweep store path must be a str or path-like, got {type(path).__name__}")
         p = Path(path)
         manifest: dict[str, Any] = {
             "format": _FORMAT,
@@ -204,23 +236,59 @@ class SweepStore:
         }
         if p.exists() and not p.is_dir():
             raise SweepStoreError(f"sweep store '{p}' is a file; give a directory path")
-        if (p / _MANIFEST).is_file():
-            old = _manifest(p)
-            for key, what in (("spec_hash", "spec"), ("inputs_hash", "sampled inputs (another NumPy?)")):
-                if old.get(key) != manifest[key]:
-                    raise SweepStoreError(
-                        f"sweep store '{p}' holds another sweep (its {what} differ: {key} "
-                        f"{str(old.get(key))[:12]}… ≠ {manifest[key][:12]}…); a changed spec cannot "
-                        f"resume it: give another store path or delete '{p}'"
-                    )
-        elif p.is_dir() and any(p.iterdir()):
+        if p.is_dir() and not (p / _MANIFEST).is_file() and any(f.name != _LOCK for f in p.iterdir()):
             raise SweepStoreError(f"'{p}' is not empty and holds no {_MANIFEST}: not a sweep store")
-        else:
-            text = json.dumps(manifest, indent=1, allow_nan=False).encode()
-            atomic_write_bytes(p / _MANIFEST, lambda fh: fh.write(text))
-        for stale in p.glob(".chunk-*.tmp"):  # left by a process killed mid-write
-            stale.unlink(missing_ok=True)
-        return cls(p, spec.chunks(inputs))
+        try:
+            p.mkdir(parents=True, exist_ok=True)
+            lock = _acquire(p)
+        except OSError as e:
+            raise SweepStoreError(f"cannot create the sweep store '{p}': {e.strerror or e}") from e
+        store = cls(p, spec.chunks(inputs), lock)
+        try:
+            if (p / _MANIFEST).is_file():
+                old = _manifest(p)
+                for key, what in (("spec_hash", "spec"), ("inputs_hash", "sampled inputs (another NumPy?)")):
+                    if old.get(key) != manifest[key]:
+                        raise SweepStoreError(
+                            f"sweep store '{p}' holds another sweep (its {what} differ: {key} "
+                            f"{str(old.get(key))[:12]}… ≠ {manifest[key][:12]}…); a changed spec "
+                            f"cannot resume it: give another store path or delete '{p}'"
+                        )
+            else:
+                text = json.dumps(manifest, indent=1, allow_nan=False).encode()
+                atomic_write_bytes(p / _MANIFEST, lambda fh: fh.write(text))
+            for stale in p.glob(".*.tmp"):  # the lock holder is the only writer: all are stale
+                stale.unlink(missing_ok=True)
+        except BaseException:
+            store.close()
+            raise
+        return store
+
+    @classmethod
+    def reader(cls, path: str | PathLike[str]) -> tuple[SweepSpec, Columns, SweepStore]:
+        """Open a store read-only: no lock, nothing created or deleted; return (spec, inputs, store).
+
+        Raises
+        ------
+        SweepStoreError
+            If ``path`` is not a readable sweep store.
+        """
+        if not isinstance(path, (str, PathLike)):
+            raise SweepStoreError(f"a sweep store path must be a str or path-like, got {type(path).__name__}")
+        p = Path(path)
+        if not (p / _MANIFEST).is_file():
+            raise SweepStoreError(f"'{p}' is not a sweep store (no {_MANIFEST})")
+        old = _manifest(p)
+        try:
+            spec = SweepSpec.from_dict(old["spec"])
+        except (KeyError, TypeError, ScaraPinError) as e:
+            raise SweepStoreError(f"'{p / _MANIFEST}' holds no valid spec ({e}): not a sweep store") from e
+        inputs = spec.inputs()
+        if inputs_hash(inputs) != old.get("inputs_hash"):
+            raise SweepStoreError(
+                f"sweep store '{p}' was sampled with other inputs (another NumPy?); it cannot be read here"
+            )
+        return spec, inputs, cls(p, spec.chunks(inputs))
 
     def _file(self, index: int) -> Path:
         return self.path / f"chunk-{index:06d}.npz"
@@ -231,7 +299,9 @@ class SweepStore:
         Raises
         ------
         SweepStoreError
-            If a chunk file is unreadable or does not hold its chunk's rows.
+            If a chunk file is unreadable, truncated, or does not hold its chunk's rows.
+        LimitExceededError
+            If a chunk's headers claim more than the ``npz_*`` limits.
         """
         out: dict[int, dict[str, NDArray[Any]]] = {}
         for k, rows in enumerate(self.chunks):
@@ -239,12 +309,9 @@ class SweepStore:
             if not f.is_file():
                 continue
             try:
-                with np.load(f, allow_pickle=False) as z:
-                    data = {c: z[c] for c in ("rows", *OUTPUT_COLUMNS)}
-            except (OSError, ValueError, KeyError, EOFError) as e:
-                raise SweepStoreError(
-                    f"chunk file '{f}' is unreadable ({e}); delete it to recompute it"
-                ) from e
+                data = read_npz(f, ("rows", *OUTPUT_COLUMNS), SweepStoreError, "sweep chunk file")
+            except SweepStoreError as e:
+                raise SweepStoreError(f"{e}; delete it to recompute it") from e
             if not np.array_equal(data["rows"], rows) or any(v.shape != rows.shape for v in data.values()):
                 raise SweepStoreError(
                     f"chunk file '{f}' does not hold chunk {k}'s rows; delete it to recompute it"
@@ -253,16 +320,46 @@ class SweepStore:
         return out
 
     def write(self, index: int, outputs: Mapping[str, NDArray[Any]]) -> None:
-        """Store a finished chunk atomically."""
+        """Store a finished chunk atomically (writers only).
+
+        Raises
+        ------
+        SweepStoreError
+            If this store was opened read-only or closed.
+        """
+        if self._lock is None:
+            raise SweepStoreError(f"sweep store '{self.path}' is not open for writing (SweepStore.open)")
         arrays: dict[str, Any] = {"rows": self.chunks[index], **{c: outputs[c] for c in OUTPUT_COLUMNS}}
         atomic_write_bytes(self._file(index), lambda fh: np.savez(fh, **arrays))
 
 
-def _manifest(p: Path) -> dict[str, Any]:
+def _acquire(p: Path) -> int:
+    """Take the store's exclusive lock, or raise SweepStoreError naming the process holding it."""
+    fd = os.open(p / _LOCK, os.O_RDWR | os.O_CREAT, 0o644)
     try:
-        old: dict[str, Any] = json.loads((p / _MANIFEST).read_text(encoding="utf-8"))
-    except (OSError, ValueError) as e:
-        raise SweepStoreError(f"'{p / _MANIFEST}' is unreadable ({e}): not a sweep store") from e
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError as e:
+        holder = os.pread(fd, 32, 0).decode("ascii", errors="replace").strip() or "?"
+        os.close(fd)
+        raise SweepStoreError(
+            f"sweep store '{p}' is being written by another process (pid {holder}); one process "
+            "writes a store at a time: wait for it to finish, or give another store path"
+        ) from e
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, str(os.getpid()).encode("ascii"), 0)
+    return fd
+
+
+def _manifest(p: Path) -> dict[str, Any]:
+    f = p / _MANIFEST
+    try:
+        if f.stat().st_size > _MANIFEST_BYTES:
+            raise SweepStoreError(f"'{f}' is larger than {_MANIFEST_BYTES} bytes: not a sweep store manifest")
+        old = json.loads(f.read_bytes().decode("utf-8"))
+    except (OSError, ValueError, RecursionError) as e:
+        raise SweepStoreError(f"'{f}' is unreadable ({type(e).__name__}: {e}): not a sweep store") from e
+    if not isinstance(old, dict):
+        raise SweepStoreError(f"'{f}' holds a JSON {type(old).__name__}, not a manifest: not a sweep store")
     if old.get("format") != _FORMAT or old.get("version") != STORE_VERSION:
         raise SweepStoreError(
             f"'{p}' is not a version-{STORE_VERSION} sweep store (format {old.get('format')!r}, "
@@ -274,14 +371,12 @@ def _manifest(p: Path) -> dict[str, Any]:
 def read_store(path: str | PathLike[str]) -> SweepTable:
     """Return the table of the rows a store has finished (all of them once the sweep is done).
 
+    Read-only: safe while a sweep is writing the store (no lock taken, nothing deleted).
+
     Raises
     ------
     SweepStoreError
         If ``path`` is not a readable sweep store.
     """
-    p = Path(path)
-    if not (p / _MANIFEST).is_file():
-        raise SweepStoreError(f"'{p}' is not a sweep store (no {_MANIFEST})")
-    spec = SweepSpec.from_dict(_manifest(p)["spec"])
-    inputs = spec.inputs()
-    return assemble(inputs, SweepStore.open(p, spec, inputs).finished())
+    _, inputs, store = SweepStore.reader(path)
+    return assemble(inputs, store.finished())

@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 
 from .control import FuzzyGains
 from .exceptions import SweepSpecError, SweepStoreError
+from .limits import check_limit
 
 __all__ = [
     "BANDWIDTH_DEFAULTS",
@@ -171,6 +172,7 @@ class Sample:
             raise SweepSpecError("sample: give at least one variable with a distribution")
         norm = tuple((check_name(k, "sample"), *_distribution(k, d)) for k, d in distributions.items())
         object.__setattr__(self, "n", check_int(n, "sample.n", 1))
+        check_limit("sample_size", self.n, f"sample.n = {self.n}")
         object.__setattr__(self, "seed", check_int(seed, "sample.seed", 0))
         object.__setattr__(self, "distributions", norm)
 
