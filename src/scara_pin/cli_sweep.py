@@ -25,6 +25,7 @@ import numpy as np
 
 from .exceptions import MissingDependencyError, ParameterError
 from .json_output import finite_json
+from .process_guard import end_with_parent, stop_workers
 
 __all__ = ["add_commands"]
 
@@ -38,8 +39,17 @@ def _executor(scheduler: str | None, workers: int | None) -> Iterator[Executor |
         if workers is None:
             yield None
         else:
-            with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-                yield pool
+            with ProcessPoolExecutor(
+                workers,
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=end_with_parent,  # no orphans, whatever kills this process
+                initargs=(os.getpid(),),
+            ) as pool:
+                try:
+                    yield pool
+                except BaseException:
+                    stop_workers(pool)  # an interrupt or error: do not wait for running chunks
+                    raise
         return
     try:
         distributed = importlib.import_module("distributed")
