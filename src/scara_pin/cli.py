@@ -16,6 +16,7 @@ that is not a finite number is written as ``null`` and listed under ``non_finite
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import traceback
 from collections.abc import Sequence
@@ -129,6 +130,10 @@ def _play(args: argparse.Namespace) -> int:
     from .robot import load_robot
     from .visualization import Viewer, export_html
 
+    if not (math.isfinite(args.wait) and args.wait >= 0.0):
+        raise ParameterError(f"--wait must be a finite number of seconds >= 0, got {args.wait}")
+    if not (math.isfinite(args.speed) and args.speed > 0.0):
+        raise ParameterError(f"--speed must be a finite factor > 0, got {args.speed}")
     result = SimulationResult.load(args.result)
     robot = load_robot(args.urdf) if args.urdf else load_robot()
     result.check_joint_names(robot.joint_names)

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import math
 import os
 import select
 import subprocess
@@ -34,7 +35,7 @@ from pathlib import Path
 from typing import IO, Any, cast
 from urllib.parse import urlsplit
 
-from .exceptions import ViewerError
+from .exceptions import ParameterError, ViewerError
 
 __all__ = ["CLIENTS_COMMAND", "FIRST_WEB_PORT", "LOOPBACK", "REPLY_TIMEOUT_MS", "LoopbackServer", "main"]
 
@@ -281,7 +282,19 @@ class LoopbackServer:
             socket.close(linger=0)
 
     def wait_for_browser(self, timeout: float | None = None) -> bool:
-        """Block until a browser tab is connected, at most ``timeout`` s; return whether one is."""
+        """Block until a browser tab is connected, at most ``timeout`` s; return whether one is.
+
+        Raises
+        ------
+        ParameterError
+            If ``timeout`` is not ``None`` or a finite number of seconds >= 0.
+        """
+        if timeout is not None and (
+            isinstance(timeout, bool)
+            or not isinstance(timeout, (int, float))
+            or not (math.isfinite(timeout) and timeout >= 0)
+        ):
+            raise ParameterError(f"timeout must be None or a finite number of seconds >= 0, got {timeout!r}")
         deadline = None if timeout is None else time.monotonic() + timeout
         while self.browsers() == 0:
             if deadline is not None and time.monotonic() >= deadline:

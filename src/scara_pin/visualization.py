@@ -7,6 +7,12 @@ scene and animation) that needs no server and no network; :func:`playback_cell` 
 Jupyter. Both draw the URDF's visual model (Pinocchio's ``MeshcatVisualizer``) and the desired
 (green) and actual (magenta) end-effector paths. This module is the only one importing meshcat,
 and ``import scara_pin`` does not import it.
+
+Privacy: the viewer receives, and an HTML export embeds, the bytes of every mesh file the URDF
+names. Only files under the URDF's own directory or the roots its ``package://`` meshes resolved
+to are accepted (after resolving symbolic links and ``..``); others are refused with a
+:class:`~scara_pin.exceptions.URDFError` unless the caller lists their directories in
+``mesh_dirs``. Animations are bounded by the limit ``keyframes`` (:mod:`scara_pin.limits`).
 """
 
 from __future__ import annotations
@@ -15,8 +21,11 @@ import base64
 import html
 import json
 import math
+import os
+import posixpath
 import time
 import weakref
+from collections.abc import Sequence
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -26,15 +35,17 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import closed_form
 from .arrays import as_joint_array
-from .exceptions import MissingDependencyError, ParameterError
+from .exceptions import MissingDependencyError, ParameterError, URDFError
+from .limits import check_limit
 from .result import SimulationResult, atomic_write_bytes
 from .robot import Robot, load_robot
-from .urdf_io import pinocchio_visual_model
+from .urdf_io import parse_xml, pinocchio_visual_model
 
 __all__ = [
     "ACTUAL_PATH_COLOR",
     "DESIRED_PATH_COLOR",
     "Viewer",
+    "check_mesh_paths",
     "export_html",
     "playback_cell",
     "playback_html",
@@ -73,6 +84,8 @@ def _meshcat() -> Any:
 
 
 def _positive(name: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{name} must be a number, got {type(value).__name__}: {value!r}")
     value = float(value)
     if not (math.isfinite(value) and value > 0.0):
         raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
@@ -84,11 +97,87 @@ def _interpolate(result: SimulationResult, times: Array) -> Array:
     return np.stack([np.interp(times, result.t, result.q[:, j]) for j in range(result.q.shape[1])], axis=1)
 
 
-def _load_scene(vis: Any, robot: Robot) -> Any:
+_PRIMITIVES = ("BOX", "CYLINDER", "SPHERE", "CAPSULE", "CONE", "ELLIPSOID", "PLANE", "HALFSPACE")
+"""``meshPath`` of Pinocchio's primitive geometries (no file is read for them)."""
+
+
+def _checked_args(result: object, robot: object, mesh_dirs: object) -> list[Path]:
+    """Type-check the common arguments of the playback functions; return ``mesh_dirs`` as paths."""
+    if not isinstance(result, SimulationResult):
+        raise ParameterError(f"result must be a SimulationResult, got {type(result).__name__}")
+    if robot is not None and not isinstance(robot, Robot):
+        raise ParameterError(f"robot must be a Robot (scara_pin.load_robot), got {type(robot).__name__}")
+    return _dirs(mesh_dirs)
+
+
+def _dirs(mesh_dirs: object) -> list[Path]:
+    if isinstance(mesh_dirs, (str, PathLike)) or not isinstance(mesh_dirs, Sequence):
+        raise ParameterError(f"mesh_dirs must be a list of directories, got {mesh_dirs!r}")
+    if not all(isinstance(d, (str, PathLike)) for d in mesh_dirs):
+        raise ParameterError(f"mesh_dirs must be a list of directory paths, got {list(mesh_dirs)}")
+    return [Path(d) for d in mesh_dirs]
+
+
+def _under(path: str, roots: list[str]) -> bool:
+    return any(os.path.commonpath([path, root]) == root for root in roots)
+
+
+def check_mesh_paths(geometry: Any, robot: Robot, mesh_dirs: Sequence[str | PathLike[str]] = ()) -> None:
+    """Refuse mesh files outside the URDF's directory, its ``package://`` roots and ``mesh_dirs``.
+
+    Parameters
+    ----------
+    geometry : pinocchio.GeometryModel
+        The visual model built from ``robot.urdf_text``.
+    robot : Robot
+        The robot; meshes of a robot built from parameters (no file) must be in ``mesh_dirs``.
+    mesh_dirs : sequence of path
+        Further directories whose files may be embedded, allowed explicitly by the caller.
+
+    Raises
+    ------
+    URDFError
+        Naming the first mesh outside every allowed directory, or a ``package://`` mesh whose
+        path climbs out of its package with ``..``.
+    """
+    roots = [os.path.realpath(d) for d in _dirs(mesh_dirs)]
+    if robot.urdf_path is not None:
+        roots.append(os.path.realpath(robot.urdf_path.parent))
+    meshes = [o for o in geometry.geometryObjects if o.meshPath and o.meshPath.upper() not in _PRIMITIVES]
+    for el in parse_xml(robot.urdf_text).iter("mesh"):
+        name = el.get("filename") or ""
+        if not name.startswith("package://"):
+            continue
+        package, _, rest = name[len("package://") :].partition("/")
+        if posixpath.normpath(rest).startswith("..") or posixpath.isabs(rest):
+            raise URDFError(f"mesh '{name}' climbs out of its package '{package}': scara_pin never embeds it")
+        roots += [
+            os.path.realpath(o.meshPath[: -len(rest)])
+            for o in meshes
+            if rest and o.meshPath.endswith(f"{package}/{rest}")
+        ]
+    for o in meshes:
+        real = os.path.realpath(o.meshPath)
+        if not _under(real, roots):
+            raise URDFError(
+                f"visual '{o.name}' uses the mesh file '{o.meshPath}' (really '{real}'), outside the "
+                f"URDF's directory and its package:// roots {sorted(set(roots))}; the viewer and an "
+                "HTML export carry the bytes of every mesh, so other files are refused. If it may be "
+                f"shared, allow its directory: mesh_dirs=['{os.path.dirname(real)}']"
+            )
+
+
+def _load_scene(vis: Any, robot: Robot, mesh_dirs: Sequence[str | PathLike[str]] = ()) -> Any:
     """Load the arm's visual model into ``vis`` and aim the default camera at it."""
     from pinocchio.visualize import MeshcatVisualizer
 
-    viz = MeshcatVisualizer(robot.model, None, pinocchio_visual_model(robot.model, robot.urdf_text))
+    # package://NAME/... is searched in these directories (and ROS_PACKAGE_PATH): the URDF's own
+    # and, for the usual NAME/urdf/robot.urdf layout, the two above it.
+    here = [robot.urdf_path.parent, *robot.urdf_path.parents[1:3]] if robot.urdf_path is not None else []
+    search = [str(d) for d in (*here, *mesh_dirs)]
+    geometry = pinocchio_visual_model(robot.model, robot.urdf_text, package_dirs=search)
+    check_mesh_paths(geometry, robot, mesh_dirs)
+    viz = MeshcatVisualizer(robot.model, None, geometry)
     viz.initViewer(viewer=vis)
     viz.loadViewerModel(rootNodeName="scara")
     # meshcat 0.3.2's camera helpers fail; set the nodes directly. The camera object sits in
@@ -192,13 +281,18 @@ def playback_html(
     loop: bool = True,
     robot: Robot | None = None,
     title: str = "scara_pin",
+    mesh_dirs: Sequence[str | PathLike[str]] = (),
 ) -> str:
     """Return the standalone HTML page of :func:`export_html` as a string.
 
     Parameters are those of :func:`export_html`; ``title`` is the page title.
     """
     meshcat = _meshcat()
+    dirs = _checked_args(result, robot, mesh_dirs)
     fps = _positive("fps", fps)
+    check_limit(
+        "keyframes", result.duration * fps + 1, f"an animation of {result.duration:g} s at {fps:g} fps"
+    )
     robot = load_robot() if robot is None else robot
     result.check_joint_names(robot.joint_names)
     viewer_js = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
@@ -206,7 +300,7 @@ def playback_html(
         raise MissingDependencyError(f"meshcat's viewer script {viewer_js} is missing: reinstall meshcat")
     window = _RecordingWindow()
     vis = meshcat.Visualizer(window=window)
-    viz = _load_scene(vis, robot)
+    viz = _load_scene(vis, robot, dirs)
     _draw_paths(vis, result, robot)
     viz.display(result.q[0])
     vis.set_animation(_animation(viz, vis, result, fps), play=True, repetitions=math.inf if loop else 1)
@@ -230,6 +324,7 @@ def export_html(
     fps: float = 30.0,
     loop: bool = True,
     robot: Robot | None = None,
+    mesh_dirs: Sequence[str | PathLike[str]] = (),
 ) -> Path:
     """Write a self-contained HTML file that plays ``result`` in any browser, offline.
 
@@ -251,6 +346,9 @@ def export_html(
         Repeat the animation forever (``True``) or play it once.
     robot : Robot, optional
         The arm to draw; defaults to :func:`scara_pin.load_robot`.
+    mesh_dirs : sequence of path
+        Directories whose mesh files may be embedded besides the URDF's own directory and its
+        ``package://`` roots (the page carries every mesh's bytes).
 
     Returns
     -------
@@ -262,11 +360,19 @@ def export_html(
     ResultFileError
         If ``result`` comes from a robot with other joints.
     ParameterError
-        If ``fps`` is not a finite positive number.
+        If ``fps`` is not a finite positive number, or an argument has the wrong type.
+    LimitExceededError
+        If ``result.duration × fps`` exceeds the limit ``keyframes``.
+    URDFError
+        If the URDF names a mesh file outside the allowed directories.
+    OutputPathError
+        If ``path`` is a directory or cannot be written.
     MissingDependencyError
         If meshcat is not installed.
     """
-    page = playback_html(result, fps=fps, loop=loop, robot=robot, title=f"scara_pin: {Path(path).stem}")
+    page = playback_html(
+        result, fps=fps, loop=loop, robot=robot, title=f"scara_pin: {Path(path).stem}", mesh_dirs=mesh_dirs
+    )
     return atomic_write_bytes(path, lambda fh: fh.write(page.encode("utf-8")))
 
 
@@ -277,6 +383,7 @@ def playback_cell(
     loop: bool = True,
     robot: Robot | None = None,
     height: int = 400,
+    mesh_dirs: Sequence[str | PathLike[str]] = (),
 ) -> Any:
     """Show the :func:`export_html` page inline in Jupyter, ``height`` pixels tall.
 
@@ -285,7 +392,7 @@ def playback_cell(
     """
     from IPython.display import HTML
 
-    page = playback_html(result, fps=fps, loop=loop, robot=robot)
+    page = playback_html(result, fps=fps, loop=loop, robot=robot, mesh_dirs=mesh_dirs)
     return HTML(  # type: ignore[no-untyped-call]
         f'<div style="height: {int(height)}px; width: 100%">'
         f'<iframe srcdoc="{html.escape(page, quote=True)}" '
@@ -308,6 +415,9 @@ class Viewer:
     port : int, optional
         HTTP/WebSocket port; ``None`` takes the first free one from 7000 upwards (and
         :attr:`notice` says so when 7000 was taken). A port in use raises ``ViewerError``.
+    mesh_dirs : sequence of path
+        Directories whose mesh files may be sent to the browser besides the URDF's own
+        directory and its ``package://`` roots.
 
     Attributes
     ----------
@@ -326,17 +436,26 @@ class Viewer:
         If meshcat is not installed.
     """
 
-    def __init__(self, robot: Robot | None = None, *, port: int | None = None) -> None:
+    def __init__(
+        self,
+        robot: Robot | None = None,
+        *,
+        port: int | None = None,
+        mesh_dirs: Sequence[str | PathLike[str]] = (),
+    ) -> None:
         _meshcat()
         from .meshcat_server import LoopbackServer
 
+        if robot is not None and not isinstance(robot, Robot):
+            raise ParameterError(f"robot must be a Robot (scara_pin.load_robot), got {type(robot).__name__}")
+        dirs = _dirs(mesh_dirs)
         self.robot = load_robot() if robot is None else robot
         self._server = LoopbackServer(port)
         self._finalizer = weakref.finalize(self, self._server.stop)
         try:
             with self._server.talking():
                 self._vis = self._server.connect()
-                self._viz = _load_scene(self._vis, self.robot)
+                self._viz = _load_scene(self._vis, self.robot, dirs)
         except BaseException:
             self.close()
             raise
@@ -409,7 +528,13 @@ class Viewer:
         self.display(result.q[-1])
 
     def wait_for_browser(self, timeout: float | None = None) -> bool:
-        """Block until a browser tab shows the viewer, at most ``timeout`` s; return whether one does."""
+        """Block until a browser tab shows the viewer, at most ``timeout`` s; return whether one does.
+
+        Raises
+        ------
+        ParameterError
+            If ``timeout`` is not ``None`` or a finite number of seconds >= 0.
+        """
         return self._server.wait_for_browser(timeout)
 
     def open(self) -> None:
