@@ -6,6 +6,7 @@ the parent and waits for every child to end.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -77,8 +78,6 @@ def test_sweep_workers_end_with_their_parent(tmp_path: Path, sig: signal.Signals
         else:
             assert parent.returncode == -sig
     finally:
-        try:
-            os.killpg(parent.pid, signal.SIGKILL)  # the session this test started, if anything is left
-        except ProcessLookupError:
-            pass
+        with contextlib.suppress(ProcessLookupError):  # the session this test started, if anything is left
+            os.killpg(parent.pid, signal.SIGKILL)
         parent.wait()
