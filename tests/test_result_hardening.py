@@ -1,0 +1,155 @@
+"""Every loader wraps every failure; headers are checked before allocation; killed saves leave no temps."""
+
+from __future__ import annotations
+
+import io
+import os
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from scara_pin.exceptions import LimitExceededError, OutputPathError, ResultFileError
+from scara_pin.limits import raised_limits
+from scara_pin.result import SimulationResult, atomic_write_bytes
+
+
+def _result(n: int = 11) -> SimulationResult:
+    t = np.linspace(0.0, 0.01, n)
+    z = np.zeros((n, 3))
+    return SimulationResult(t, z, z, z, z, z, z, metadata={"scenario": "test"})
+
+
+def _members(path: Path) -> dict[str, bytes]:
+    with zipfile.ZipFile(path) as zf:
+        return {n: zf.read(n) for n in zf.namelist()}
+
+
+def _rezip(path: Path, members: dict[str, bytes], compression: int = zipfile.ZIP_STORED) -> None:
+    with zipfile.ZipFile(path, "w", compression=compression) as zf:
+        for name, data in members.items():
+            zf.writestr(name, data)
+
+
+def _npy_header(shape: tuple[int, ...], descr: str = "<f8") -> bytes:
+    buf = io.BytesIO()
+    np.lib.format.write_array_header_1_0(buf, {"descr": descr, "fortran_order": False, "shape": shape})
+    return buf.getvalue()
+
+
+def test_header_claiming_1e11_rows_is_refused_before_allocating(tmp_path: Path) -> None:
+    """v0.1: an 8.8 kB file whose header claims 10¹¹ rows asked for 2 TiB."""
+    path = _result().save(tmp_path / "run.npz")
+    members = _members(path)
+    members["q.npy"] = _npy_header((10**11, 3)) + bytes(8000)
+    _rezip(path, members)
+    assert path.stat().st_size < 20_000
+    start = time.perf_counter()
+    with pytest.raises(LimitExceededError, match="npz_array_elements"):
+        SimulationResult.load(path)
+    assert time.perf_counter() - start < 1.0
+
+
+def test_header_claiming_more_than_its_data_is_corrupt(tmp_path: Path) -> None:
+    path = _result().save(tmp_path / "run.npz")
+    members = _members(path)
+    members["q.npy"] = _npy_header((1000, 3)) + bytes(80)
+    _rezip(path, members)
+    with pytest.raises(ResultFileError, match="claims shape"):
+        SimulationResult.load(path)
+
+
+def test_zip_bomb_stops_at_the_decompressed_size_limit(tmp_path: Path) -> None:
+    path = _result().save(tmp_path / "run.npz")
+    members = _members(path)
+    members["padding.npy"] = _npy_header((2_000_000,)) + bytes(16_000_000)
+    _rezip(path, members, zipfile.ZIP_DEFLATED)
+    assert path.stat().st_size < 100_000  # 16 MB of zeros deflate to about 16 kB
+    with raised_limits(npz_bytes=10_000_000), pytest.raises(LimitExceededError, match="npz_bytes"):
+        SimulationResult.load(path)
+
+
+def test_npy_named_npz(tmp_path: Path) -> None:
+    path = tmp_path / "array.npz"
+    np.save(tmp_path / "array.npy", np.zeros((3, 3)))
+    (tmp_path / "array.npy").rename(path)
+    with pytest.raises(ResultFileError, match="single .npy array"):
+        SimulationResult.load(path)
+
+
+def test_object_arrays_are_never_unpickled(tmp_path: Path) -> None:
+    path = _result().save(tmp_path / "run.npz")
+    members = _members(path)
+    buf = io.BytesIO()
+    np.save(buf, np.array([{"x": 1}], dtype=object), allow_pickle=True)
+    members["joint_names.npy"] = buf.getvalue()
+    _rezip(path, members)
+    with pytest.raises(ResultFileError, match="never unpickles"):
+        SimulationResult.load(path)
+
+
+@pytest.mark.parametrize("metadata", ["[" * 100_000, "[1, 2]", "{not json"])
+def test_bad_metadata_json(tmp_path: Path, metadata: str) -> None:
+    path = _result().save(tmp_path / "run.npz")
+    members = _members(path)
+    buf = io.BytesIO()
+    np.save(buf, np.array(metadata))
+    members["metadata.npy"] = buf.getvalue()
+    _rezip(path, members)
+    with pytest.raises(ResultFileError, match="metadata|not a scara_pin result"):
+        SimulationResult.load(path)
+
+
+def test_truncated_member_data(tmp_path: Path) -> None:
+    path = _result(2000).save(tmp_path / "run.npz")
+    data = path.read_bytes()
+    for cut in (100, len(data) // 3, len(data) - 30):
+        path.write_bytes(data[:cut])
+        with pytest.raises(ResultFileError):
+            SimulationResult.load(path)
+
+
+def test_output_path_that_is_a_directory(tmp_path: Path) -> None:
+    with pytest.raises(OutputPathError, match="is a directory"):
+        _result().save(tmp_path)
+    with pytest.raises(OutputPathError, match="str or path-like"):
+        _result().save(3)  # type: ignore[arg-type]
+
+
+_SLOW_SAVE = """
+import sys, time
+from scara_pin.result import atomic_write_bytes
+def write(fh):
+    fh.write(b"partial")
+    fh.flush()
+    print("writing", flush=True)
+    time.sleep(60)
+atomic_write_bytes(sys.argv[1], write)
+"""
+
+
+def test_killed_save_leaves_no_temp_after_the_next_save(tmp_path: Path) -> None:
+    target = tmp_path / "run.npz"
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _SLOW_SAVE, str(target)], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "writing"
+        temps = list(tmp_path.glob(".run.npz.*.tmp"))
+        assert len(temps) == 1 and f".{proc.pid}." in temps[0].name
+        # A concurrent save (the writer is alive) leaves its temporary file alone.
+        _result().save(tmp_path / "other.npz")
+        assert temps[0].exists()
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.kill()
+        proc.wait()
+    assert temps[0].exists() and not target.exists()
+    atomic_write_bytes(tmp_path / "third.bin", lambda fh: fh.write(b"x"))
+    assert not list(tmp_path.glob(".*.tmp"))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["other.npz", "third.bin"]
