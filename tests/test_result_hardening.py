@@ -78,7 +78,7 @@ def test_npy_named_npz(tmp_path: Path) -> None:
     path = tmp_path / "array.npz"
     np.save(tmp_path / "array.npy", np.zeros((3, 3)))
     (tmp_path / "array.npy").rename(path)
-    with pytest.raises(ResultFileError, match="single .npy array"):
+    with pytest.raises(ResultFileError, match=r"single \.npy array"):
         SimulationResult.load(path)
 
 
@@ -101,7 +101,7 @@ def test_bad_metadata_json(tmp_path: Path, metadata: str) -> None:
     np.save(buf, np.array(metadata))
     members["metadata.npy"] = buf.getvalue()
     _rezip(path, members)
-    with pytest.raises(ResultFileError, match="metadata|not a scara_pin result"):
+    with pytest.raises(ResultFileError, match=r"metadata|not a scara_pin result"):
         SimulationResult.load(path)
 
 

@@ -1,7 +1,8 @@
-"""A store that tolerates readers and concurrent writers (issue 16): a lock, read-only readers, no lost chunks."""
+"""A store that tolerates readers and concurrent writers (issue 16): a lock, read-only readers."""
 
 from __future__ import annotations
 
+import io
 import subprocess
 import sys
 import threading
@@ -62,7 +63,7 @@ def test_two_writers_are_refused_same_spec_or_not(tmp_path: Path) -> None:
         with pytest.raises(SweepStoreError, match="being written by another process"):
             SweepStore.open(store, SPEC, SPEC.inputs())
         other = SweepSpec({"payload": [2.0]}, duration=0.1)
-        with pytest.raises(SweepStoreError, match="being written|another sweep"):
+        with pytest.raises(SweepStoreError, match=r"being written|another sweep"):
             run_sweep(other, store=store, progress=False)
     # Released on close: the same spec may write again, another spec is refused by the manifest.
     SweepStore.open(store, SPEC, SPEC.inputs()).close()
@@ -114,6 +115,12 @@ def test_read_only_store_cannot_write(tmp_path: Path) -> None:
     _, _, reader = SweepStore.reader(store)
     with pytest.raises(SweepStoreError, match="not open for writing"):
         reader.write(0, _outputs(1))
+
+
+def _npy_bytes() -> bytes:
+    buf = io.BytesIO()
+    np.save(buf, np.zeros(3))
+    return buf.getvalue()
 
 
 @pytest.mark.parametrize(
