@@ -127,10 +127,7 @@ def _npy_bytes() -> bytes:
     ("damage", "message"),
     [
         (lambda f: f.write_bytes(f.read_bytes()[:60]), "truncated"),
-        (
-            lambda f: np.save(f.with_suffix(".npy"), np.zeros(3)) or f.with_suffix(".npy").rename(f),
-            "single .npy",
-        ),
+        (lambda f: f.write_bytes(_npy_bytes()), r"single \.npy"),
         (lambda f: f.write_bytes(b""), "truncated"),
     ],
 )
