@@ -28,7 +28,8 @@ def test_internal_error_is_one_line_and_exit_3(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     def bug(args: object) -> int:
-        return {}["missing"]  # type: ignore[no-any-return]  # a genuine KeyError, as a bug would raise
+        table: dict[str, int] = {}
+        return table["missing"]  # a genuine KeyError, as a bug would raise
 
     monkeypatch.setattr(cli, "_errata", bug)
     assert main(["errata"]) == 3

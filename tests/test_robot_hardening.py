@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -15,12 +18,13 @@ from scara_pin.validation import cross_check
 def test_huge_speeds_give_a_typed_error_not_nan(speed: float) -> None:
     robot = load_robot()
     q, v = np.zeros(3), np.array([speed, 0.0, 0.0])
-    for call in (
+    calls: list[Callable[[], object]] = [
         lambda: robot.bias_forces(q, v),
         lambda: robot.inverse_dynamics(q, v, np.zeros(3)),
         lambda: robot.forward_dynamics(q, v, np.zeros(3)),
         lambda: robot.forward_dynamics(np.zeros((4, 3)), np.tile(v, (4, 1)), np.zeros((4, 3))),
-    ):
+    ]
+    for call in calls:
         with pytest.raises(StateError, match="overflow"):
             call()
 
@@ -33,7 +37,7 @@ def test_finite_extremes_still_work() -> None:
 @pytest.mark.parametrize("field", ["m3", "m1", "l1"])
 def test_overflowing_parameters_are_refused(field: str) -> None:
     with pytest.raises(ParameterError, match="non-finite"):
-        load_robot(params=ScaraParameters(**{field: 1e308}))
+        load_robot(params=replace(ScaraParameters(), **{field: 1e308}))  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize(
@@ -48,7 +52,7 @@ def test_overflowing_parameters_are_refused(field: str) -> None:
         lambda: cross_check(ScaraParameters(), urdf="x.urdf"),
         lambda: check_model(None),  # type: ignore[arg-type]
         lambda: check_model("x.urdf", samples=2.5),  # type: ignore[arg-type]
-        lambda: load_robot().mass_matrix("abc"),  # type: ignore[arg-type]
+        lambda: load_robot().mass_matrix("abc"),
         lambda: load_robot().mass_matrix([0.0, 0.0]),
         lambda: load_robot().gravity(None),  # type: ignore[arg-type]
     ],

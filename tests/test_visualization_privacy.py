@@ -70,7 +70,7 @@ def test_meshes_under_the_urdf_or_its_package_are_embedded(layout: Path, mesh: s
 def test_other_meshes_are_refused_unless_allowed(layout: Path, mesh: str, tmp_path: Path) -> None:
     robot = load_robot(_arm(layout, mesh.format(root=layout)))
     out = tmp_path / "page.html"
-    with pytest.raises(URDFError, match="outside the URDF's directory|climbs out"):
+    with pytest.raises(URDFError, match=r"outside the URDF's directory|climbs out"):
         export_html(_result(), out, robot=robot)
     assert not out.exists()
     if "package://" not in mesh:
