@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 from numpy.typing import NDArray
@@ -46,3 +48,12 @@ def thesis_result(robot: Robot) -> SimulationResult:
 def short_result(robot: Robot) -> SimulationResult:
     """A short real closed-loop run: the thesis scenario for 2 s at 1 kHz."""
     return simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 2.0)
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter) -> None:
+    """Report how many inputs the fuzz suite (tests/test_fuzz.py) tried, when it ran."""
+    fuzz = sys.modules.get("test_fuzz")
+    tried = getattr(fuzz, "TRIED", None)
+    if tried:
+        parts = ", ".join(f"{k} {n}" for k, n in sorted(tried.items()))
+        terminalreporter.write_line(f"fuzz suite: {sum(tried.values())} inputs tried ({parts})")

@@ -221,6 +221,15 @@ def _chain(robot: Any, problems: list[str]) -> list[Any]:
     return chain
 
 
+def _number(value: Any, what: str, problems: list[str]) -> float:
+    """``value`` (as yourdfpy read it: a float, or the raw text it could not convert) as a float."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        problems.append(f"{what} is not a number: {value!r}")
+        return math.nan
+
+
 def _close(a: float, b: float, tol: float = _GEOMETRY_TOL) -> bool:
     return abs(a - b) <= tol
 
@@ -274,6 +283,9 @@ def parameters_from_urdf(path: str | PathLike[str], *, g0: float = THESIS_G0) ->
             j.limit.effort,
         ):
             problems.append(f"joint '{j.name}' needs <limit lower upper velocity effort>")
+        else:
+            for name in ("lower", "upper", "velocity", "effort"):
+                _number(getattr(j.limit, name), f"joint '{j.name}' <limit {name}>", problems)
     if not np.allclose(origins[0][:3, 3], 0.0, atol=_GEOMETRY_TOL):
         problems.append(
             f"joint '{chain[0].name}' must sit at the base origin, found xyz {origins[0][:3, 3].tolist()}"
@@ -295,7 +307,7 @@ def parameters_from_urdf(path: str | PathLike[str], *, g0: float = THESIS_G0) ->
             problems.append(f"link '{j.child}' has no <inertial> mass")
             masses.append(math.nan)
             continue
-        m = float(inertial.mass)
+        m = _number(inertial.mass, f"link '{j.child}' <mass value>", problems)
         masses.append(m)
         T = np.asarray(inertial.origin if inertial.origin is not None else np.eye(4), dtype=float)
         izz = float(np.asarray(inertial.inertia, dtype=float)[2, 2]) if inertial.inertia is not None else 0.0
@@ -355,15 +367,22 @@ def _drives(root: Any, chain: list[Any], problems: list[str]) -> dict[str, tuple
         k: [] for k in ("gear_ratio", "rotor_inertia", "viscous_friction", "coulomb_friction")
     }
     for j in chain:
-        damping = float(j.dynamics.damping or 0.0) if j.dynamics is not None else 0.0
-        friction = float(j.dynamics.friction or 0.0) if j.dynamics is not None else 0.0
+        dyn = j.dynamics
+        where = f"joint '{j.name}' <dynamics"
+        damping = _number(dyn.damping or 0.0, f"{where} damping>", problems) if dyn is not None else 0.0
+        friction = _number(dyn.friction or 0.0, f"{where} friction>", problems) if dyn is not None else 0.0
         el = ext.get(j.name)
         if el is None:
             n = reduction.get(j.name, 1.0)
+            if not (math.isfinite(n) and n > 0.0):
+                problems.append(
+                    f"joint '{j.name}': the gear ratio (mechanicalReduction) must be > 0, got {n!r}"
+                )
+                continue
             values = {
                 "gear_ratio": n,
                 "rotor_inertia": 0.0,
-                "viscous_friction": damping / n**2,
+                "viscous_friction": damping / (n * n),
                 "coulomb_friction": friction / n,
             }
         else:
@@ -375,7 +394,7 @@ def _drives(root: Any, chain: list[Any], problems: list[str]) -> dict[str, tuple
             n = values["gear_ratio"]
             checks = {
                 "<transmission> mechanicalReduction": (reduction.get(j.name, n), n),
-                "<dynamics damping> (= N^2 f_v)": (damping, n**2 * values["viscous_friction"])
+                "<dynamics damping> (= N^2 f_v)": (damping, n * n * values["viscous_friction"])
                 if j.dynamics is not None
                 else (0.0, 0.0),
                 "<dynamics friction> (= N f_c)": (friction, n * values["coulomb_friction"])
