@@ -107,3 +107,8 @@ def test_spec_file_size_limit(tmp_path: Path) -> None:
     with raised_limits(spec_bytes=2**21):
         assert load_spec(spec).n_rows == 1
     assert not isinstance(SweepSpecError("x"), LimitExceededError)
+
+
+def test_readme_lists_the_limits() -> None:
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    assert limits_markdown() in readme

@@ -300,6 +300,8 @@ class SimulationResult:
         if not isinstance(path, (str, PathLike)):
             raise ResultNotFoundError(f"a result path must be a str or path-like, got {type(path).__name__}")
         p = Path(path)
+        if p.is_dir():
+            raise ResultFileError(f"'{p}' is a directory, not a result file: give the .npz file's path")
         if not p.is_file():
             raise ResultNotFoundError(
                 f"result file not found: '{p}'. Save one with `scara-pin track --save {p.name}`."
