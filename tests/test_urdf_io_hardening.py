@@ -186,7 +186,7 @@ def test_forty_thousand_links_refused_fast(tmp_path: Path) -> None:
     start = time.perf_counter()
     with pytest.raises(LimitExceededError, match="urdf_links") as info:
         load_robot(path)
-    assert time.perf_counter() - start < 2.0
+    assert time.perf_counter() - start < 10.0  # not a hang: v0.1 took minutes (0.3 s on an idle machine)
     assert info.value.limit == "urdf_links" and info.value.value == 40_000
 
 
@@ -196,3 +196,16 @@ def test_size_and_element_limits(tmp_path: Path) -> None:
     with raised_limits(urdf_elements=50), pytest.raises(LimitExceededError, match="urdf_elements"):
         read_urdf(URDF_PATH)
     read_urdf(URDF_PATH)  # the limits are restored after the block
+
+
+def test_moving_joint_limit_guards_pinocchio_data() -> None:
+    """Pinocchio's Data grows as nv³ (513 MB at nv = 200): a long chain is refused before it is built."""
+    links = "".join(f'<link name="l{i}"/>' for i in range(201))
+    joints = "".join(
+        f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>'
+        for i in range(200)
+    )
+    with pytest.raises(LimitExceededError, match="urdf_joints") as info:
+        pinocchio_model(f'<robot name="chain">{links}{joints}</robot>')
+    assert info.value.value == 200

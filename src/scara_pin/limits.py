@@ -72,6 +72,12 @@ LIMITS: dict[str, Limit] = {
             "elements of a URDF document, counted before a model is built",
         ),
         Limit("urdf_links", 1_000, "links", "<link> elements of a URDF (humanoids have about 100)"),
+        Limit(
+            "urdf_joints",
+            100,
+            "moving joints",
+            "non-fixed joints of a URDF: Pinocchio's Data takes about 64 B × nv³ (68 MB at 100)",
+        ),
         Limit("spec_bytes", 2**20, "bytes", "size of a sweep spec (TOML) file"),
         Limit("sweep_rows", 1_000_000, "rows", "rollouts of one sweep (grid size × sample size)"),
         Limit("sample_size", 1_000_000, "samples", "n of a sweep's random [sample]"),

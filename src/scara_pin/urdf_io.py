@@ -5,7 +5,7 @@ bytes are parsed by lxml with entity resolution, DTD loading and network access 
 and the *parsed* document is then refused if it declares a DOCTYPE or entities (with lxml < 6.1
 yourdfpy's fallback parse resolves external entities, an XXE hole), if its encoding is not
 UTF-8 (or its ASCII subset; UTF-7 and UTF-16 documents are refused whatever they contain), or
-if it is larger than the limits ``urdf_bytes``, ``urdf_elements``, ``urdf_links``
+if it is larger than the limits ``urdf_bytes``, ``urdf_elements``, ``urdf_links``, ``urdf_joints``
 (:mod:`scara_pin.limits`) — all before a model is built. A malformed document is an error
 (yourdfpy would otherwise "recover" a broken file into an empty robot).
 
@@ -67,7 +67,7 @@ def read_urdf(path: str | PathLike[str]) -> str:
         If the file is too large, not UTF-8, not well-formed XML, declares a DOCTYPE or
         entities, has too many elements or links, or its root element is not ``<robot>``.
     LimitExceededError
-        If it exceeds ``urdf_bytes``, ``urdf_elements`` or ``urdf_links``.
+        If it exceeds ``urdf_bytes``, ``urdf_elements``, ``urdf_links`` or ``urdf_joints``.
     """
     if not isinstance(path, (str, PathLike)):
         raise URDFNotFoundError(f"a URDF path must be a str or path-like, got {type(path).__name__}")
@@ -119,7 +119,8 @@ def parse_xml(data: bytes | str, *, source: str = "<string>") -> Any:
 
     The document is parsed with entity resolution, DTD loading and network access off; the
     parsed document must then have no DOCTYPE and no entity, an encoding in
-    :data:`ACCEPTED_ENCODINGS`, and at most ``urdf_elements`` elements and ``urdf_links`` links.
+    :data:`ACCEPTED_ENCODINGS`, and at most ``urdf_elements`` elements, ``urdf_links`` links and
+    ``urdf_joints`` moving joints.
 
     Raises
     ------
@@ -127,7 +128,7 @@ def parse_xml(data: bytes | str, *, source: str = "<string>") -> Any:
         On a DOCTYPE/entity declaration, another encoding, malformed XML, or a root that is not
         ``<robot>``.
     LimitExceededError
-        If the text exceeds ``urdf_bytes``, ``urdf_elements`` or ``urdf_links``.
+        If the text exceeds ``urdf_bytes``, ``urdf_elements``, ``urdf_links`` or ``urdf_joints``.
     """
     if isinstance(data, str):
         raw = data.encode("utf-8")
@@ -160,20 +161,17 @@ def parse_xml(data: bytes | str, *, source: str = "<string>") -> Any:
             "re-save the file as UTF-8 (and fix its <?xml encoding=...?> declaration)"
         )
     _require_utf8(raw, source)
-    elements = 0
-    for node in root.iter():
-        if isinstance(node, etree._Entity):
-            raise URDFError(
-                f"URDF '{source}' uses the entity {node.text}; scara_pin never resolves entities: "
-                "write the text out instead"
-            )
-        elements += 1
-        if elements > 1 and elements % 4096 == 0:
-            check_limit("urdf_elements", elements, f"URDF '{source}'")
-    check_limit("urdf_elements", elements, f"URDF '{source}'")
+    entity = next(root.iter(etree.Entity), None)
+    if entity is not None:
+        raise URDFError(
+            f"URDF '{source}' uses the entity {entity.text}; scara_pin never resolves entities: "
+            "write the text out instead"
+        )
+    check_limit("urdf_elements", int(root.xpath("count(//*)")), f"URDF '{source}'")
     if etree.QName(root).localname != "robot":
         raise URDFError(f"URDF '{source}' has root element <{root.tag}>; a URDF's root must be <robot>")
-    check_limit("urdf_links", len(root.findall("link")), f"URDF '{source}'")
+    check_limit("urdf_links", int(root.xpath("count(/robot/link)")), f"URDF '{source}'")
+    check_limit("urdf_joints", int(root.xpath("count(/robot/joint[@type!='fixed'])")), f"URDF '{source}'")
     return root
 
 
@@ -333,18 +331,16 @@ def _world_links(robot: Any) -> dict[str, np.ndarray]:
     """World placement of every link at the zero configuration, from yourdfpy's joint origins."""
     by_child = {j.child: j for j in robot.joints}
     out: dict[str, np.ndarray] = {}
-
-    def placement(name: str, depth: int = 0) -> np.ndarray:
-        if name not in out:
-            j = by_child.get(name)
-            if j is None or depth > len(by_child):
-                out[name] = np.eye(4)
-            else:
-                out[name] = placement(j.parent, depth + 1) @ _origin(j.origin)
-        return out[name]
-
     for link in robot.links:
-        placement(link.name)
+        path, name = [], link.name
+        while name not in out and name in by_child and len(path) <= len(by_child):
+            path.append(by_child[name])
+            name = by_child[name].parent
+        T = out.get(name, np.eye(4))
+        out.setdefault(name, T)
+        for joint in reversed(path):  # from the known ancestor down to the link
+            T = T @ _origin(joint.origin)
+            out[joint.child] = T
     return out
 
 
@@ -379,22 +375,34 @@ def check_parsers_agree(model: Any, robot: Any, *, source: str = "<string>") -> 
     data = model.createData()
     q0 = pin.neutral(model)
     pin.framesForwardKinematics(model, data, q0)
+    # Each element access of Pinocchio's vectors costs O(size) in Python: copy each once.
+    names, oMf, oMi = list(model.names), list(data.oMf), list(data.oMi)
+    inertias, joint_models, joint_data = list(model.inertias), list(model.joints), list(data.joints)
+    limits = {
+        "velocity": np.array(model.velocityLimit),
+        "effort": np.array(model.effortLimit),
+        "lower": np.array(model.lowerPositionLimit),
+        "upper": np.array(model.upperPositionLimit),
+    }
+    bodies = {
+        f.name: (k, int(f.parentJoint)) for k, f in enumerate(model.frames) if f.type == pin.FrameType.BODY
+    }
     for link, T in world.items():
-        if not model.existFrame(link, pin.FrameType.BODY):
+        if link not in bodies:
             problems.append(f"link '{link}': Pinocchio built no body frame for it")
             continue
-        M = data.oMf[model.getFrameId(link, pin.FrameType.BODY)].homogeneous
+        M = oMf[bodies[link][0]].homogeneous
         if not _close(M, T):
             problems.append(
                 f"link '{link}' placement (joint <origin> xyz/rpy): Pinocchio {_fmt(M)}, yourdfpy {_fmt(T)}"
             )
     joints = {j.name: j for j in ydf.joints}
-    body_of = {}  # link → Pinocchio joint index whose body it belongs to
-    for link in world:
-        if model.existFrame(link, pin.FrameType.BODY):
-            body_of[link] = int(model.frames[model.getFrameId(link, pin.FrameType.BODY)].parentJoint)
+    members_of: dict[int, list[Any]] = {}  # Pinocchio joint index → links of its body, with inertia
+    for lk in ydf.links:
+        if lk.name in bodies and lk.inertial is not None:
+            members_of.setdefault(bodies[lk.name][1], []).append(lk)
     for idx in range(1, model.njoints):
-        name = model.names[idx]
+        name = names[idx]
         j = joints.get(name)
         if j is None:
             problems.append(f"joint '{name}': Pinocchio built it, yourdfpy read no such joint")
@@ -405,31 +413,28 @@ def check_parsers_agree(model: Any, robot: Any, *, source: str = "<string>") -> 
         if not (math.isfinite(norm) and norm > 0.0):
             problems.append(f"joint '{name}' <axis xyz>: {_fmt(axis)} is not a direction")
             continue
-        S = np.asarray(data.joints[idx].S, dtype=np.float64).reshape(6, -1)[:, 0]
+        S = np.asarray(joint_data[idx].S, dtype=np.float64).reshape(6, -1)[:, 0]
         motion = S[3:] if j.type in ("revolute", "continuous") else S[:3]
-        if not _close(data.oMi[idx].rotation @ motion, R @ axis / norm):
+        if not _close(oMi[idx].rotation @ motion, R @ axis / norm):
             problems.append(
-                f"joint '{name}' <axis xyz>: Pinocchio {_fmt(data.oMi[idx].rotation @ motion)}, "
+                f"joint '{name}' <axis xyz>: Pinocchio {_fmt(oMi[idx].rotation @ motion)}, "
                 f"yourdfpy {_fmt(R @ axis / norm)} (base frame)"
             )
-        lim, jm = j.limit, model.joints[idx]
+        lim, jm = j.limit, joint_models[idx]
         if lim is not None:
-            fields = {"velocity": (model.velocityLimit, jm.idx_v), "effort": (model.effortLimit, jm.idx_v)}
+            fields = {"velocity": jm.idx_v, "effort": jm.idx_v}
             if j.type != "continuous":
-                fields |= {
-                    "lower": (model.lowerPositionLimit, jm.idx_q),
-                    "upper": (model.upperPositionLimit, jm.idx_q),
-                }
-            for field, (values, k) in fields.items():
-                read = getattr(lim, field)
+                fields |= {"lower": jm.idx_q, "upper": jm.idx_q}
+            for field, k in fields.items():
+                read, values = getattr(lim, field), limits[field]
                 if read is not None and not _close(values[k], float(read)):
                     problems.append(
                         f"joint '{name}' <limit {field}>: Pinocchio {values[k]!r}, yourdfpy {float(read)!r}"
                     )
     for idx in range(1, model.njoints):
-        members = [lk for lk in ydf.links if body_of.get(lk.name) == idx and lk.inertial is not None]
+        members = members_of.get(idx, [])
         mass, first, second = 0.0, np.zeros(3), np.zeros((3, 3))
-        frame = np.linalg.inv(data.oMi[idx].homogeneous)
+        frame = np.linalg.inv(oMi[idx].homogeneous)
         for lk in members:
             m = float(lk.inertial.mass or 0.0)
             T = frame @ world[lk.name] @ _origin(lk.inertial.origin)
@@ -438,8 +443,8 @@ def check_parsers_agree(model: Any, robot: Any, *, source: str = "<string>") -> 
             Ic = Rc @ np.asarray(inertia, dtype=np.float64) @ Rc.T
             mass, first = mass + m, first + m * c
             second = second + Ic + m * (c @ c * np.eye(3) - np.outer(c, c))  # about the joint origin
-        inertia_pin = model.inertias[idx]
-        what = f"body of joint '{model.names[idx]}' (links {[lk.name for lk in members]})"
+        inertia_pin = inertias[idx]
+        what = f"body of joint '{names[idx]}' (links {[lk.name for lk in members]})"
         if not _close(inertia_pin.mass, mass):
             problems.append(f"{what} <mass>: Pinocchio {inertia_pin.mass!r} kg, yourdfpy {mass!r} kg")
             continue
