@@ -332,7 +332,8 @@ def _world_links(robot: Any) -> dict[str, np.ndarray]:
     by_child = {j.child: j for j in robot.joints}
     out: dict[str, np.ndarray] = {}
     for link in robot.links:
-        path, name = [], link.name
+        path: list[Any] = []
+        name = link.name
         while name not in out and name in by_child and len(path) <= len(by_child):
             path.append(by_child[name])
             name = by_child[name].parent
