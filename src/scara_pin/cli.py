@@ -1,14 +1,24 @@
 """The ``scara-pin`` command.
 
-Exit codes: 0 success (all checks passed), 1 a check failed, 2 bad input (a
-:class:`~scara_pin.exceptions.ScaraPinError`, reported on stderr without a traceback).
+Exit codes (the contract, also in the README):
+
+- 0: success (every check passed);
+- 1: a check failed (``validate`` found a disagreement);
+- 2: bad input: any :class:`~scara_pin.exceptions.ScaraPinError`, a path that cannot be read
+  or written, or a bad command line; one line ``scara-pin: error: ...`` on stderr;
+- 3: an internal error (a bug): one line naming the exception and where to report it;
+- 130: interrupted (Ctrl-C), the shell convention.
+
+No traceback is shown unless ``--debug`` is given. ``--json`` output is strict JSON: a value
+that is not a finite number is written as ``null`` and listed under ``non_finite_values``.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import math
 import sys
+import traceback
 from collections.abc import Sequence
 from typing import Any
 
@@ -17,31 +27,35 @@ from .cli_sweep import add_commands
 from .control import CONTROLLERS, FUZZY_CONTROLLERS
 from .control_readings import READINGS
 from .exceptions import ParameterError, ScaraPinError, ViewerError
+from .json_output import finite_json
 
-__all__ = ["main"]
+__all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_INTERNAL", "EXIT_OK", "REPORT_TO", "main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+"""Exit codes: pass, a check failed, bad input, internal error."""
+
+REPORT_TO = "the scara_pin issue tracker (README, Development)"
+"""Where internal errors are to be reported, named in their one-line message."""
 
 
 def _validate(args: argparse.Namespace) -> int:
     from . import URDF_PATH
     from .model_checks import check_model
-    from .parameters import ScaraParameters
     from .validation import cross_check
 
     path = args.urdf if args.urdf is not None else str(URDF_PATH)
-    params = ScaraParameters.from_urdf(path)
-    report = cross_check(params, samples=args.samples, seed=args.seed)
+    report = cross_check(urdf=path, samples=args.samples, seed=args.seed)
     physics = check_model(path, samples=min(args.samples, 100), seed=args.seed)
     passed = report.passed and physics.passed
     if args.json:
         print(
-            json.dumps(
+            finite_json(
                 {
                     "urdf": path,
                     "passed": passed,
                     "cross_check": report.to_dict(),
                     "check_model": physics.to_dict(),
-                },
-                indent=2,
+                }
             )
         )
     else:
@@ -127,7 +141,7 @@ def _track(args: argparse.Namespace) -> int:
         if args.compare:
             out["comparison"] = [m.to_dict() for _, m in runs[1:]]
         out["assumptions"] = REGISTRY.to_dict()
-        print(json.dumps(out, indent=2))
+        print(finite_json(out))
     else:
         print(REGISTRY.summary(args.scenario, args.duration))
         print(metric_table(metrics))
@@ -141,6 +155,10 @@ def _play(args: argparse.Namespace) -> int:
     from .robot import load_robot
     from .visualization import Viewer, export_html
 
+    if not (math.isfinite(args.wait) and args.wait >= 0.0):
+        raise ParameterError(f"--wait must be a finite number of seconds >= 0, got {args.wait}")
+    if not (math.isfinite(args.speed) and args.speed > 0.0):
+        raise ParameterError(f"--speed must be a finite factor > 0, got {args.speed}")
     result = SimulationResult.load(args.result)
     robot = load_robot(args.urdf) if args.urdf else load_robot()
     result.check_joint_names(robot.joint_names)
@@ -174,6 +192,9 @@ def _parser() -> argparse.ArgumentParser:
         prog="scara-pin",
         description="The thesis SCARA arm in Pinocchio: validation, errata, tracking, playback, "
         "sweeps, tuning.",
+    )
+    parser.add_argument(
+        "--debug", action="store_true", help="show the full traceback of an error (for bug reports)"
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -260,15 +281,39 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; return the exit code."""
-    parser = _parser()
-    args = parser.parse_args(argv)
+    """Run the command line; return the exit code (0 pass, 1 failed, 2 bad input, 3 internal)."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in words  # accepted anywhere on the line
+    args = _parser().parse_args([w for w in words if w != "--debug"])  # exits 2 on a bad line
+    args.debug = debug
     try:
         code: int = args.func(args)
-    except ScaraPinError as e:
-        print(f"scara-pin: error: {e}", file=sys.stderr)
-        return 2
+    except KeyboardInterrupt:
+        print("scara-pin: interrupted", file=sys.stderr)
+        return 130
+    except (ScaraPinError, OSError) as e:  # bad input, or a path that cannot be read or written
+        if args.debug:
+            traceback.print_exc()
+        print(f"scara-pin: error: {_one_line(e)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as e:  # a bug: never a raw traceback, unless --debug
+        if args.debug:
+            traceback.print_exc()
+        print(
+            f"scara-pin: internal error ({type(e).__name__}: {' '.join(_one_line(e).split())}); "
+            f"this is a bug, please report it to {REPORT_TO} with the output of the command run with --debug",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
     return code
+
+
+def _one_line(e: BaseException) -> str:
+    """Return the message of ``e`` (an OSError as 'what: path', without its errno prefix)."""
+    if isinstance(e, OSError) and not isinstance(e, ScaraPinError) and e.strerror:
+        where = f" '{e.filename}'" if e.filename is not None else ""
+        return f"{e.strerror}{where}"
+    return str(e) or type(e).__name__
 
 
 if __name__ == "__main__":  # pragma: no cover

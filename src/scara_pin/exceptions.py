@@ -13,8 +13,10 @@ from collections.abc import Mapping, Sequence
 __all__ = [
     "FISFormatError",
     "FISUnsupportedError",
+    "LimitExceededError",
     "MissingDependencyError",
     "ModelStructureError",
+    "OutputPathError",
     "ParameterError",
     "ResultFileError",
     "ResultNotFoundError",
@@ -85,6 +87,34 @@ class FISFormatError(ScaraPinError, ValueError):
 
 class FISUnsupportedError(FISFormatError):
     """A fuzzy-system file uses a feature the TSK engine lacks (Mamdani, OR rules, hedges, ...)."""
+
+
+class LimitExceededError(ScaraPinError, ValueError):
+    """An input would need more memory or time than a named limit allows (:mod:`scara_pin.limits`).
+
+    Attributes
+    ----------
+    limit : str
+        The limit's name.
+    value : float
+        What was requested.
+    maximum : int
+        The limit's current value.
+    """
+
+    def __init__(self, message: str, limit: str = "", value: float = 0.0, maximum: int = 0) -> None:
+        super().__init__(message, limit, value, maximum)
+        self.limit, self.value, self.maximum = limit, value, maximum
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class OutputPathError(ScaraPinError, OSError):
+    """An output path cannot be written (a directory, or no permission)."""
+
+    def __str__(self) -> str:
+        return str(self.args[0])
 
 
 class SweepSpecError(ParameterError):

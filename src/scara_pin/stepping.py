@@ -43,6 +43,7 @@ from numpy.typing import NDArray
 
 from .control import Controller
 from .exceptions import ParameterError, SimulationDivergedError
+from .limits import check_steps
 from .metrics import MetricAccumulator
 from .plant import Plant, Rows
 from .trajectory import Trajectory
@@ -77,6 +78,7 @@ def control_samples(duration: float, dt: float, period: float) -> tuple[int, int
         raise ParameterError(f"duration must be a positive number of seconds, got {duration!r}")
     if not (isinstance(dt, int | float) and math.isfinite(dt) and dt > 0.0):
         raise ParameterError(f"dt must be a positive number of seconds, got {dt!r}")
+    check_steps(duration / dt, f"a run of {duration:g} s at dt = {dt:g} s")
     hold = round(period / dt)
     if hold < 1 or abs(hold * dt - period) > 1e-9 * period:
         raise ParameterError(
