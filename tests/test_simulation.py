@@ -9,9 +9,10 @@ from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
 from scara_pin.batch import simulate_batch
 from scara_pin.control import PID, FuzzyComputedTorque, FuzzyGains, make_controller
 from scara_pin.exceptions import SimulationDivergedError
-from scara_pin.metrics import REFERENCE_ERRORS, comparison_table, tracking_metrics
+from scara_pin.metrics import REFERENCE_ERRORS, tracking_metrics
 from scara_pin.result import SimulationResult
 from scara_pin.simulation import simulate
+from scara_pin.tables import comparison_table, joint_units
 from scara_pin.trajectory import ThesisTrajectory
 
 THESIS_BOUND = 0.012  # thesis ch. 4: max tracking error of its TSK controller
@@ -47,7 +48,7 @@ def test_model_based_loop_beats_model_free_ones(robot: Robot, thesis_result: Sim
     assert [m.controller for m in runs] == ["fuzzy-ct", "fuzzy-pd", "pid"]
     steady = [m.steady_max_abs_position_error for m in runs]
     assert steady[0] < 0.2 * min(steady[1:])
-    table = comparison_table(runs)
+    table = comparison_table(runs, joint_units(robot))
     for name in [*REFERENCE_ERRORS, "fuzzy-pd", "pid"]:
         assert name in table
 

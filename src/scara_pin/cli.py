@@ -1,28 +1,121 @@
 """The ``scara-pin`` command.
 
 Exit codes: 0 success (all checks passed), 1 a check failed, 2 bad input (a
-:class:`~scara_pin.exceptions.ScaraPinError`, reported on stderr without a traceback).
+:class:`~scara_pin.exceptions.ScaraPinError` or an option out of range, reported on stderr
+without a traceback). Every subcommand's ``--help`` states its defaults, units and exit codes.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 from .cli_sweep import add_commands
 from .control import CONTROLLERS
-from .exceptions import ParameterError, ScaraPinError, ViewerError
+from .exceptions import MissingDependencyError, ParameterError, ScaraPinError, ViewerError
 
 __all__ = ["main"]
+
+
+EXIT_CODES = "exit codes: 0 passed, 1 a check failed, 2 bad input (message on stderr), 3 internal error"
+
+
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Help with every default shown (not None/False, not already in the text)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        if action.default in (None, False) or "default" in text:
+            return text
+        return super()._get_help_string(action)
+
+
+class _Parser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose help shows defaults and ends with the exit codes."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", _Formatter)
+        kwargs.setdefault("epilog", EXIT_CODES)
+        super().__init__(*args, **kwargs)
+
+
+def _number(
+    what: str, unit: str, *, low: float | None = None, high: float | None = None, strict: bool = False
+) -> Callable[[str], float]:
+    """Return an argparse type: a finite number within [low, high] (``strict``: above ``low``)."""
+    rng = " and ".join(
+        r
+        for r in (
+            None if low is None else f"{'>' if strict else '>='} {low:g}",
+            None if high is None else f"<= {high:g}",
+        )
+        if r
+    )
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number; give {what} in [{unit}]") from None
+        low_bad = low is not None and (value <= low if strict else value < low)
+        if value != value or abs(value) == float("inf") or low_bad or (high is not None and value > high):
+            raise argparse.ArgumentTypeError(f"{text} is out of range: {what} must be {rng} [{unit}]")
+        return value
+
+    return parse
+
+
+def _integer(what: str, low: int, high: int | None = None) -> Callable[[str], int]:
+    """Return an argparse type: an integer within [low, high]."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer ({what})") from None
+        if value < low or (high is not None and value > high):
+            top = f" and <= {high}" if high is not None else ""
+            raise argparse.ArgumentTypeError(f"{value} is out of range: {what} must be >= {low}{top}")
+        return value
+
+    return parse
+
+
+def _output(option: str, path: str, suffixes: Sequence[str], what: str) -> None:
+    """Fail before a run when ``path`` cannot be written: wrong suffix, no such or unwritable folder."""
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        raise ParameterError(
+            f"{option} {path}: {what} cannot be a '{p.suffix}' file; use one of {', '.join(suffixes)}"
+        )
+    folder = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise ParameterError(f"{option} {path}: is a folder; give a file name")
+    if not folder.is_dir():
+        raise ParameterError(f"{option} {path}: folder '{folder}' does not exist; create it first")
+    if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise ParameterError(f"{option} {path}: not writable; choose another path")
+
+
+def _plot_formats() -> list[str]:
+    """Suffixes matplotlib can write, or say how to install it."""
+    try:
+        from matplotlib.backend_bases import FigureCanvasBase
+    except ImportError as e:
+        raise MissingDependencyError("--plot needs matplotlib: pip install 'scara-pin[plot]'") from e
+    return sorted(f".{k}" for k in FigureCanvasBase.get_supported_filetypes())
 
 
 def _validate(args: argparse.Namespace) -> int:
     from . import URDF_PATH
     from .model_checks import check_model
     from .parameters import ScaraParameters
+    from .tables import cross_check_table, cross_check_units, model_check_table
     from .validation import cross_check
 
     path = args.urdf if args.urdf is not None else str(URDF_PATH)
@@ -38,6 +131,11 @@ def _validate(args: argparse.Namespace) -> int:
                     "passed": passed,
                     "cross_check": report.to_dict(),
                     "check_model": physics.to_dict(),
+                    "units": {
+                        "cross_check": cross_check_units(),
+                        "check_model": "relative error [-]; mass_matrix_min_eigenvalue: min/max ratio [-]",
+                        "entries": "printed_deviations are 0-based indices; tables and errata are 1-based",
+                    },
                 },
                 indent=2,
             )
@@ -45,69 +143,163 @@ def _validate(args: argparse.Namespace) -> int:
     else:
         print(f"URDF: {path}\n")
         print("Thesis closed form (corrected | printed) vs Pinocchio, max abs error:")
-        print(report.table())
-        print("\nGeneric physics checks (relative errors):")
-        for name, err in physics.errors.items():
-            print(f"  {name:<28}{err:>12.3e}")
+        print(cross_check_table(report))
+        print("\nGeneric physics checks:")
+        print(model_check_table(physics))
         print("PASSED" if physics.passed else f"FAILED: {physics.failures}")
     return 0 if passed else 1
 
 
-def _track_one(name: str, args: argparse.Namespace) -> tuple[Any, Any]:
-    from .control import make_controller
-    from .metrics import tracking_metrics
+def _plant(args: argparse.Namespace) -> tuple[Any, Any]:
+    """Load the controller's nominal model and the plant of ``args`` (payload, mass error)."""
     from .parameters import ScaraParameters
     from .robot import load_robot
-    from .simulation import simulate
-    from .trajectory import scenario
 
-    nominal = ScaraParameters()
-    plant_params = nominal.with_payload(args.payload).with_mass_error(args.mass_error)
-    model = load_robot(params=nominal)
-    plant = model if plant_params == nominal else load_robot(params=plant_params)
-    controller = make_controller(name, model)
-    result = simulate(
-        plant,
-        controller,
-        scenario(args.scenario, nominal),
-        args.duration,
-        args.dt,
-        noise_std=args.noise if args.noise > 0 else None,
-        seed=args.seed,
+    nominal_params = ScaraParameters()
+    plant_params = nominal_params.with_payload(args.payload).with_mass_error(args.mass_error)
+    nominal = load_robot(params=nominal_params)
+    plant = nominal if plant_params == nominal_params else load_robot(params=plant_params)
+    return nominal, plant
+
+
+def _check_static_load(plant: Any, trajectory: Any, args: argparse.Namespace) -> None:
+    """Refuse a plant whose gravity load along the desired path exceeds an effort limit.
+
+    Holding the arm still on the path takes at least g(q) (the RNEA at rest); a joint whose
+    |g_i(q)| exceeds its effort limit can never follow, whatever the controller.
+    """
+    import numpy as np
+
+    from .tables import joint_units
+
+    t = np.linspace(0.0, args.duration, 201)
+    load = np.abs(plant.gravity(trajectory(t)[0])).max(axis=0)
+    limit = plant.effort_limit
+    over = [i for i in range(load.size) if load[i] > limit[i]]
+    if not over:
+        return
+    units = joint_units(plant)
+    parts = "; ".join(
+        f"{plant.joint_names[i]} {load[i]:.4g} {units[i].effort} > limit {limit[i]:.4g} {units[i].effort}"
+        for i in over
     )
-    return result, tracking_metrics(result)
+    p = plant.params
+    hint = ""
+    if args.payload > 0 and over == [2]:
+        most = limit[2] / p.g0 - (p.m3 - args.payload)
+        hint = f"; --payload must be < {most:.3g} kg for this arm"
+    raise ParameterError(
+        f"--payload {args.payload:g} kg, --mass-error {args.mass_error:g}: the plant's gravity load "
+        f"exceeds the effort limit ({parts}): the arm cannot hold this load{hint}"
+    )
+
+
+def _header(args: argparse.Namespace, plant: Any) -> dict[str, Any]:
+    """Describe the run: controller, scenario, timing and the plant, every number with its unit."""
+    from .tables import joint_units
+
+    viscous, coulomb = plant.friction_coefficients
+    units = joint_units(plant)
+    return {
+        "controller": args.controller,
+        "scenario": args.scenario,
+        "duration": {"value": args.duration, "unit": "s"},
+        "dt": {"value": args.dt, "unit": "s"},
+        "plant": {
+            "payload": {"value": args.payload, "unit": "kg", "on": "m3"},
+            "mass_error": {"value": args.mass_error, "unit": "-", "on": "m1, m2 (scaled by 1 + value)"},
+            "viscous_friction": {
+                "value": viscous.tolist(),
+                "unit": [f"{u.effort}·s/{u.position}" for u in units],
+            },
+            "coulomb_friction": {"value": coulomb.tolist(), "unit": [u.effort for u in units]},
+            "noise_std": {"value": args.noise, "unit": [u.position for u in units], "seed": args.seed},
+        },
+        "nominal": "the controller's model has the nominal (unloaded, exact-mass) parameters",
+        "assumptions": "masses, friction, limits are assumed values (README: 'The thesis arm and the "
+        "assumed values'); the thesis gives only l1, l2, d3 and g0",
+    }
+
+
+def _header_text(h: dict[str, Any]) -> str:
+    p = h["plant"]
+    fv, fc = p["viscous_friction"], p["coulomb_friction"]
+
+    def vec(x: dict[str, Any]) -> str:
+        return ", ".join(f"{v:.3g} {u}" for v, u in zip(x["value"], x["unit"], strict=True))
+
+    noise = p["noise_std"]["value"]
+    noise_text = (
+        f"{noise:g} [{', '.join(p['noise_std']['unit'])}] (seed {p['noise_std']['seed']})"
+        if noise
+        else "none"
+    )
+    return (
+        f"{h['controller']} on the {h['scenario']} scenario, {h['duration']['value']:g} s at "
+        f"dt = {h['dt']['value']:g} s\n"
+        f"plant: payload {p['payload']['value']:g} kg on m3, link mass error {p['mass_error']['value']:+g} "
+        f"(m1, m2 × {1 + p['mass_error']['value']:g}), sensor noise std {noise_text}\n"
+        f"plant friction (arm side): viscous {vec(fv)}; dry {vec(fc)}\n"
+        f"{h['nominal']}; {h['assumptions']}"
+    )
 
 
 def _track(args: argparse.Namespace) -> int:
-    from .metrics import comparison_table, metric_table
+    from .control import make_controller
+    from .metrics import tracking_metrics
+    from .simulation import simulate
+    from .tables import comparison_table, joint_units, metric_table, metrics_json
+    from .trajectory import scenario
 
-    if args.payload < 0 or args.mass_error <= -1 or args.noise < 0:
-        raise ParameterError("need --payload >= 0 kg, --mass-error > -1 and --noise >= 0")
+    if args.plot:
+        _output("--plot", args.plot, _plot_formats(), "a figure")
+    if args.html:
+        _output("--html", args.html, (".html", ".htm"), "the animation")
+    if args.save:
+        _output("--save", args.save, (".npz",), "a result")
+    nominal, plant = _plant(args)
+    trajectory = scenario(args.scenario, nominal.params)
+    _check_static_load(plant, trajectory, args)
     names = [args.controller] + ([c for c in CONTROLLERS if c != args.controller] if args.compare else [])
-    runs = [_track_one(name, args) for name in names]
+    runs = []
+    for name in names:
+        result = simulate(
+            plant,
+            make_controller(name, nominal),
+            trajectory,
+            args.duration,
+            args.dt,
+            noise_std=args.noise if args.noise > 0 else None,
+            seed=args.seed,
+        )
+        runs.append((result, tracking_metrics(result)))
     result, metrics = runs[0]
+    units = joint_units(plant)
     if args.save:
         path = result.save(args.save)
         print(f"saved {path}", file=sys.stderr)
     if args.plot:
         from .plotting import plot_tracking, save_figure
 
-        save_figure(plot_tracking(result), args.plot)
+        save_figure(plot_tracking(result, robot=plant), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
     if args.html:
         from .visualization import export_html
 
         export_html(result, args.html)
         print(f"wrote {args.html}", file=sys.stderr)
+    header = _header(args, plant)
     if args.json:
-        out = metrics.to_dict()
+        out = {"run": header, **metrics_json(metrics, units)}
         if args.compare:
-            out["comparison"] = [m.to_dict() for _, m in runs[1:]]
+            out["comparison"] = [metrics_json(m, units) for _, m in runs[1:]]
         print(json.dumps(out, indent=2))
     else:
-        print(metric_table(metrics))
+        print(_header_text(header))
         print()
-        print(comparison_table([m for _, m in runs]))
+        print(metric_table(metrics, units))
+        print()
+        print(comparison_table([m for _, m in runs], units))
     return 0
 
 
@@ -116,6 +308,15 @@ def _play(args: argparse.Namespace) -> int:
     from .robot import load_robot
     from .visualization import Viewer, export_html
 
+    if Path(args.result).is_file():
+        with open(args.result, "rb") as fh:
+            if fh.read(4) != b"PK\x03\x04":
+                raise ParameterError(
+                    f"RESULT {args.result}: not a result file (an .npz archive saved by "
+                    "`scara-pin track --save OUT.npz`)"
+                )
+    if args.html:
+        _output("--html", args.html, (".html", ".htm"), "the animation")
     result = SimulationResult.load(args.result)
     robot = load_robot(args.urdf) if args.urdf else load_robot()
     result.check_joint_names(robot.joint_names)
@@ -145,69 +346,119 @@ def _errata(args: argparse.Namespace) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="scara-pin",
         description="The thesis SCARA arm in Pinocchio: validation, errata, tracking, playback, "
-        "sweeps, tuning.",
+        "sweeps, tuning. Units: SI; joints 1-2 are revolute [rad, rad/s, N·m], joint 3 prismatic "
+        "[m, m/s, N]. `scara-pin COMMAND --help` describes each command.",
     )
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    val = sub.add_parser("validate", help="cross-check the thesis closed form against Pinocchio and yourdfpy")
+    val = sub.add_parser(
+        "validate",
+        help="cross-check the thesis closed form against Pinocchio and yourdfpy",
+        description="Evaluate the thesis closed form (DH kinematics, IK, D(q), h(q, q̇), g), "
+        "corrected and as printed, against Pinocchio at seeded random states, check that the "
+        "printed form deviates exactly at the entries the errata list (1-based, as in "
+        "docs/errata.md), and run the generic physics checks (relative errors [-]) on the URDF.",
+    )
     val.add_argument("--urdf", metavar="PATH", help="RRP SCARA URDF (default: the shipped thesis arm)")
-    val.add_argument("--json", action="store_true", help="print one JSON object instead of tables")
-    val.add_argument("--samples", type=int, default=1000, help="random states (default 1000)")
-    val.add_argument("--seed", type=int, default=0, help="seed of the random states (default 0)")
+    val.add_argument("--json", action="store_true", help="print one JSON object (with units), not tables")
+    val.add_argument("--samples", type=_integer("--samples", 1), default=1000, help="random states [-]")
+    val.add_argument("--seed", type=int, default=0, help="seed of the random states")
     val.set_defaults(func=_validate)
 
-    trk = sub.add_parser("track", help="simulate a closed-loop tracking run and report its errors")
-    trk.add_argument(
-        "--controller", choices=CONTROLLERS, default="fuzzy-ct", help="control law (default fuzzy-ct)"
+    trk = sub.add_parser(
+        "track",
+        help="simulate a closed-loop tracking run and report its errors",
+        description="Simulate the arm (Pinocchio plant, dry and viscous friction) following a "
+        "desired motion under a control law, then print the per-joint errors with their units "
+        "beside the thesis's 0.012 (a number without unit in the thesis; compared per joint in "
+        "rad or m). --payload and --mass-error change the plant only; the controller keeps the "
+        "nominal model. Outputs (--plot, --html, --save) are checked before the run; a plant whose "
+        "gravity load exceeds an effort limit is refused before the run (exit 2).",
     )
+    trk.add_argument("--controller", choices=CONTROLLERS, default="fuzzy-ct", help="control law")
     trk.add_argument(
         "--scenario", choices=("thesis", "circle", "p2p"), default="thesis", help="desired motion"
     )
     trk.add_argument(
-        "--payload", type=float, default=0.0, metavar="KG", help="extra plant payload on m3 [kg]"
+        "--payload",
+        type=_number("the extra plant payload on m3", "kg", low=0.0),
+        default=0.0,
+        metavar="KG",
+        help="extra plant payload on m3 [kg], >= 0",
     )
     trk.add_argument(
         "--mass-error",
-        type=float,
+        type=_number("the link mass error", "-", low=-1.0, strict=True),
         default=0.0,
         metavar="FRAC",
-        help="plant link masses m1, m2 scaled by 1 + FRAC (the controller's model is nominal)",
+        help="plant link masses m1, m2 scaled by 1 + FRAC [-], FRAC > -1 (the controller's model is nominal)",
     )
     trk.add_argument(
-        "--noise", type=float, default=0.0, metavar="STD", help="position sensor noise std [rad, m]"
+        "--noise",
+        type=_number("the sensor noise std", "rad, rad, m", low=0.0),
+        default=0.0,
+        metavar="STD",
+        help="position sensor noise std [rad, rad, m], >= 0 (0: none)",
     )
     trk.add_argument(
-        "--duration", type=float, default=10.0, metavar="S", help="simulated time [s] (default 10)"
+        "--duration",
+        type=_number("the simulated time", "s", low=0.0, strict=True),
+        default=10.0,
+        metavar="S",
+        help="simulated time [s], > 0, a multiple of --dt",
     )
     trk.add_argument(
-        "--dt", type=float, default=1e-3, metavar="S", help="integration step [s] (default 0.001)"
+        "--dt",
+        type=_number("the integration step", "s", low=0.0, strict=True),
+        default=1e-3,
+        metavar="S",
+        help="integration step [s], > 0",
     )
     trk.add_argument("--seed", type=int, default=0, help="noise seed")
     trk.add_argument("--compare", action="store_true", help="also run the other controllers, side by side")
-    trk.add_argument("--json", action="store_true", help="print one JSON object")
+    trk.add_argument("--json", action="store_true", help="print one JSON object (with units)")
     trk.add_argument("--save", metavar="OUT.npz", help="save the result (atomic)")
     trk.add_argument(
-        "--plot", metavar="OUT.png", help="write the thesis Fig. 4.4-4.15 grid (needs matplotlib)"
+        "--plot",
+        metavar="OUT.png",
+        help="write the thesis Fig. 4.4-4.15 grid plus a log |e| row; any suffix matplotlib writes "
+        "(.png, .pdf, .svg, ...; needs matplotlib)",
     )
-    trk.add_argument("--html", metavar="OUT.html", help="write a standalone meshcat animation")
+    trk.add_argument("--html", metavar="OUT.html", help="write a standalone meshcat animation (.html)")
     trk.set_defaults(func=_track)
 
     ply = sub.add_parser(
-        "play", help="play a saved result in the browser (live meshcat) or write standalone HTML"
+        "play",
+        help="play a saved result in the browser (live meshcat) or write standalone HTML",
+        description="Replay a result saved by `scara-pin track --save OUT.npz`: live in a "
+        "browser on this machine (a meshcat server on 127.0.0.1) or, with --html, as one "
+        "self-contained page that plays offline.",
     )
     ply.add_argument("result", metavar="RESULT.npz", help="a result saved by `scara-pin track --save`")
     ply.add_argument(
         "--html", metavar="OUT.html", help="write a standalone animation instead of serving it live"
     )
-    ply.add_argument("--speed", type=float, default=1.0, help="playback speed factor (default 1)")
     ply.add_argument(
-        "--port", type=int, default=None, help="HTTP port on 127.0.0.1 (default: first free from 7000)"
+        "--speed",
+        type=_number("the playback speed", "-", low=0.0, strict=True),
+        default=1.0,
+        help="playback speed factor [-], > 0",
     )
     ply.add_argument(
-        "--wait", type=float, default=120.0, metavar="S", help="seconds to wait for a browser (default 120)"
+        "--port",
+        type=_integer("--port", 1, 65535),
+        default=None,
+        help="HTTP port on 127.0.0.1, 1-65535 (default: first free from 7000)",
+    )
+    ply.add_argument(
+        "--wait",
+        type=_number("the wait for a browser", "s", low=0.0),
+        default=120.0,
+        metavar="S",
+        help="seconds to wait for a browser [s], >= 0",
     )
     ply.add_argument(
         "--urdf", metavar="PATH", help="URDF the result was produced with (default: shipped arm)"
@@ -216,7 +467,11 @@ def _parser() -> argparse.ArgumentParser:
 
     add_commands(sub)  # sweep, tune
 
-    err = sub.add_parser("errata", help="list the thesis errata")
+    err = sub.add_parser(
+        "errata",
+        help="list the thesis errata",
+        description="List every erratum of the thesis: id, equation, kind, printed and corrected form.",
+    )
     err.add_argument("--markdown", action="store_true", help="print the full Markdown document")
     err.set_defaults(func=_errata)
     return parser

@@ -102,8 +102,10 @@ def _tune(args: argparse.Namespace) -> int:
     from .parameters import ScaraParameters
     from .tuning import tune_gains
 
-    if min(args.payload) < 0 or min(args.mass_error) <= -1:
-        raise ParameterError("need --payload >= 0 kg and --mass-error > -1")
+    if min(args.payload) < 0:
+        raise ParameterError(f"--payload {min(args.payload):g}: every payload must be >= 0 kg")
+    if min(args.mass_error) <= -1:
+        raise ParameterError(f"--mass-error {min(args.mass_error):g}: every mass error must be > -1")
     variants = [(p, e) for p in args.payload for e in args.mass_error]
     plants = [ScaraParameters().with_payload(p).with_mass_error(e) for p, e in variants]
     with _executor(args.scheduler, args.workers) as executor:
@@ -161,7 +163,14 @@ def add_commands(sub: Any) -> None:
             "--workers", type=int, metavar="N", help="N local worker processes (or LocalCluster workers)"
         )
 
-    swp = sub.add_parser("sweep", help="run a sweep spec (grid / random sample) and write its tidy table")
+    swp = sub.add_parser(
+        "sweep",
+        help="run a sweep spec (grid / random sample) and write its tidy table",
+        description="Run every rollout of a sweep spec (TOML: a grid and/or a seeded sample over "
+        "payload [kg], mass error [-], friction, gains G1-G9, scenarios) in chunks of batched "
+        "rollouts, in-process, on local processes or on Dask; finished chunks are kept so a "
+        "killed sweep resumes. Errors in the table are per joint in [rad, rad, m].",
+    )
     swp.add_argument("spec", metavar="SPEC.toml", help="the sweep spec (see examples/payload_sweep.toml)")
     executors(swp)
     swp.add_argument(
@@ -173,24 +182,32 @@ def add_commands(sub: Any) -> None:
     swp.add_argument("--no-progress", action="store_true", help="no progress bar (shown on a TTY only)")
     swp.set_defaults(func=_sweep)
 
-    tun = sub.add_parser("tune", help="tune the gains G1-G9 of the thesis loop (differential evolution)")
+    tun = sub.add_parser(
+        "tune",
+        help="tune the gains G1-G9 of the thesis loop (differential evolution)",
+        description="Search bandwidth ω [rad/s], damping ζ [-] and error range [rad, rad, m] per "
+        "joint (a one-to-one map onto G1-G9) by seeded differential evolution over the plant "
+        "variants (every --payload × every --mass-error), minimising the error for t ≥ 1 s plus "
+        "an effort penalty; prints hand-set vs tuned and a [gains.tuned] block for sweep specs.",
+    )
     tun.add_argument(
         "--scenario", choices=("thesis", "circle", "p2p"), default="thesis", help="desired motion"
     )
     tun.add_argument(
-        "--payload", type=float, nargs="+", default=[0.0], metavar="KG", help="plant payload(s) [kg]"
+        "--payload", type=float, nargs="+", default=[0.0], metavar="KG", help="plant payload(s) [kg], >= 0"
     )
     tun.add_argument(
-        "--mass-error", type=float, nargs="+", default=[0.0], metavar="FRAC", help="link mass error(s)"
+        "--mass-error",
+        type=float,
+        nargs="+",
+        default=[0.0],
+        metavar="FRAC",
+        help="link mass error(s) [-]",
     )
-    tun.add_argument(
-        "--budget", type=int, default=2000, metavar="N", help="most rollouts to spend (default 2000)"
-    )
-    tun.add_argument(
-        "--duration", type=float, default=10.0, metavar="S", help="tuning horizon [s] (default 10)"
-    )
-    tun.add_argument("--popsize", type=int, default=5, help="candidates per generation / 9 (default 5)")
-    tun.add_argument("--seed", type=int, default=0, help="optimiser seed (default 0)")
+    tun.add_argument("--budget", type=int, default=2000, metavar="N", help="most rollouts to spend [-]")
+    tun.add_argument("--duration", type=float, default=10.0, metavar="S", help="tuning horizon [s]")
+    tun.add_argument("--popsize", type=int, default=5, help="candidates per generation / 9 [-]")
+    tun.add_argument("--seed", type=int, default=0, help="optimiser seed")
     executors(tun)
     tun.add_argument("--json", action="store_true", help="print one JSON object")
     tun.set_defaults(func=_tune)

@@ -8,7 +8,6 @@ ref. [4] (St. Joseph's 2005). It does not state units; for the revolute joints t
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -22,8 +21,6 @@ __all__ = [
     "STEADY_FROM",
     "JointMetrics",
     "TrackingMetrics",
-    "comparison_table",
-    "metric_table",
     "tracking_metrics",
 ]
 
@@ -130,35 +127,3 @@ def tracking_metrics(
         joints=joints,
         steady_from=steady_from,
     )
-
-
-def metric_table(m: TrackingMetrics) -> str:
-    """Per-joint table of one run."""
-    head = (
-        f"{'joint':<8}{'max|e|':>11}{'rms e':>11}{f'max|e| t≥{m.steady_from:g}s':>15}"
-        f"{'max|ė|':>11}{'max|τ|':>10}{'limit':>8}"
-    )
-    rows = [f"{m.controller} on {m.scenario}", head]
-    for j in m.joints:
-        rows.append(
-            f"{j.name:<8}{j.max_abs_position_error:>11.3e}{j.rms_position_error:>11.3e}"
-            f"{j.steady_max_abs_position_error:>15.3e}{j.max_abs_velocity_error:>11.3e}"
-            f"{j.max_abs_torque:>10.3g}{j.effort_limit:>8.3g}"
-        )
-    return "\n".join(rows)
-
-
-def comparison_table(runs: Sequence[TrackingMetrics]) -> str:
-    """Side-by-side table of runs and the published errors of the thesis and its references."""
-    rows = [f"{'controller / source':<46}{'max|e| (all joints)':>21}{'t ≥ 1 s':>11}{'max|ė|':>11}"]
-    for m in runs:
-        vel = max(j.max_abs_velocity_error for j in m.joints)
-        rows.append(
-            f"{m.controller + ' (this run)':<46}{m.max_abs_position_error:>21.3e}"
-            f"{m.steady_max_abs_position_error:>11.3e}{vel:>11.3e}"
-        )
-    for name, (pos, vel_ref) in REFERENCE_ERRORS.items():
-        rows.append(
-            f"{name + ' (published)':<46}{pos:>21.3g}{'-':>11}{(f'{vel_ref:.3g}' if vel_ref else '-'):>11}"
-        )
-    return "\n".join(rows)

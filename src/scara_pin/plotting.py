@@ -7,12 +7,19 @@ implicitly: in Jupyter make the figure the last expression of a cell (after
 ``%matplotlib inline``), elsewhere use :func:`save_figure`.
 
 Colours follow the thesis: desired blue, actual red. In the errata figure the corrected
-closed form is blue, the printed one red (dashed) and Pinocchio black dots.
+closed form is blue, the printed one red (dashed) and Pinocchio black dots. Comparison and
+distribution charts give each controller one colour in every figure
+(:data:`CONTROLLER_COLORS`, :func:`controller_color`), draw values as points on clearly
+labelled log axes (a bar on a log axis starts at an arbitrary floor, so its length lies),
+annotate each value and mark exact zeros, which a log axis cannot show, on its bottom edge.
 """
 
 from __future__ import annotations
 
+import textwrap
+import zlib
 from collections.abc import Mapping, Sequence
+from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -22,8 +29,9 @@ from numpy.typing import ArrayLike, NDArray
 from .arrays import as_joint_array
 from .errata import ERRATA, EVIDENCE_Q, EVIDENCE_V
 from .exceptions import MissingDependencyError, ParameterError
-from .metrics import REFERENCE_ERRORS, tracking_metrics
+from .metrics import REFERENCE_ERRORS, STEADY_FROM, tracking_metrics
 from .result import SimulationResult, atomic_write_bytes
+from .tables import JointUnits, joint_units
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -36,6 +44,8 @@ if TYPE_CHECKING:
     from .tsk import TSKFis
 
 __all__ = [
+    "CONTROLLER_COLORS",
+    "controller_color",
     "plot_comparison",
     "plot_control_surface",
     "plot_errata",
@@ -46,11 +56,41 @@ __all__ = [
     "save_figure",
 ]
 
+Array = NDArray[np.float64]
+
 _POS_UNITS = ("rad", "rad", "m")
 _VEL_UNITS = ("rad/s", "rad/s", "m/s")
 _DESIRED, _ACTUAL = "tab:blue", "tab:red"
 _THESIS_ERROR = REFERENCE_ERRORS["thesis TSK (ch. 4)"][0]
-_ERROR_FIGS = "thesis ch. 4, Fig. 4.5, 4.7, 4.9"
+_NO_UNIT = "unit not stated by the thesis"
+
+CONTROLLER_COLORS: dict[str, str] = {
+    "fuzzy-ct": "tab:blue",
+    "fuzzy-pd": "tab:orange",
+    "pid": "tab:green",
+    "ct-pd": "tab:purple",
+}
+"""Colour of each built-in controller in every comparison and distribution figure."""
+
+_OTHER_COLORS = ("tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
+
+
+def controller_color(name: str) -> str:
+    """Return the colour of controller ``name`` in every figure (stable for names not built in)."""
+    return CONTROLLER_COLORS.get(name) or _OTHER_COLORS[zlib.crc32(name.encode()) % len(_OTHER_COLORS)]
+
+
+@lru_cache(maxsize=1)
+def _shipped_units() -> tuple[JointUnits, ...]:
+    from .robot import load_robot
+
+    return joint_units(load_robot())
+
+
+def _units(robot: Robot | None) -> tuple[JointUnits, ...]:
+    """Joint units from ``robot``'s joint types (default: the shipped arm's)."""
+    return _shipped_units() if robot is None else joint_units(robot)
+
 
 ErrorMetric = Literal["max_abs_position_error", "steady_max_abs_position_error", "rms_position_error"]
 _METRIC_LABELS = {
@@ -96,43 +136,93 @@ def _draw_terms(ax: Axes, var: FuzzyInput, at: float | None = None) -> None:
     ax.legend(loc="center right", fontsize="small")
 
 
-def plot_tracking(result: SimulationResult, *, title: str | None = None) -> Figure:
+def _log_error_panel(ax: Axes, t: Array, e: Array, unit: str) -> None:
+    """|e| on a log axis with the steady window t ≥ STEADY_FROM shaded and its maximum marked."""
+    mag = np.abs(e)
+    shown = np.where(mag > 0.0, mag, np.nan)  # exact zeros have no place on a log axis
+    ax.plot(t, shown, color=_ACTUAL, lw=0.8)
+    ax.set_yscale("log")
+    steady = t >= STEADY_FROM
+    peak = float(mag.max())
+    low = float(np.nanmin(shown)) if np.isfinite(shown).any() else _THESIS_ERROR / 1e3
+    if steady.any() and t[-1] > STEADY_FROM:
+        worst = float(mag[steady].max())
+        ax.axvspan(STEADY_FROM, t[-1], color="0.5", alpha=0.08, lw=0)
+        if worst > 0.0:
+            low = worst / 100.0
+            ax.axhline(worst, color="k", lw=0.8, ls="--")
+            ax.annotate(
+                f"max for t ≥ {STEADY_FROM:g} s: {worst:.2g} {unit}",
+                (t[-1], worst),
+                xytext=(-4, 3),
+                textcoords="offset points",
+                ha="right",
+                va="bottom",
+                fontsize="small",
+            )
+    ax.axhline(_THESIS_ERROR, color="0.3", lw=0.8, ls=":")
+    ax.annotate(
+        f"thesis {_THESIS_ERROR:g} ({_NO_UNIT})",
+        (t[0], _THESIS_ERROR),
+        xytext=(4, 3),
+        textcoords="offset points",
+        fontsize="x-small",
+        color="0.3",
+    )
+    ax.set_ylim(low, 3.0 * max(peak, _THESIS_ERROR))
+
+
+def plot_tracking(
+    result: SimulationResult, *, title: str | None = None, robot: Robot | None = None
+) -> Figure:
     """Desired vs actual position and velocity, and their errors, for the three joints.
 
-    The grid of thesis Fig. 4.4-4.15: rows are position tracking (Fig. 4.4, 4.6, 4.8),
-    position error (4.5, 4.7, 4.9), velocity tracking (4.10, 4.12, 4.14) and velocity error
-    (4.11, 4.13, 4.15); columns are joints 1-3, in [rad] / [rad/s] for the revolute joints
-    and [m] / [m/s] for the prismatic one, over time in [s]. Errors are desired - actual.
-    Desired curves are blue and actual red, as in the thesis.
+    The grid of thesis Fig. 4.4-4.15 with one row added: rows are position tracking (Fig.
+    4.4, 4.6, 4.8), position error (4.5, 4.7, 4.9), the same error's magnitude |e| on a log
+    axis, velocity tracking (4.10, 4.12, 4.14) and velocity error (4.11, 4.13, 4.15). On a
+    linear axis the start-up spike flattens the steady-state error onto 0; the log row shows
+    it, with the window t ≥ :data:`~scara_pin.metrics.STEADY_FROM` shaded, its maximum marked
+    and annotated, and the thesis's 0.012 (whose unit the thesis does not state) as a dotted
+    line. Columns are the joints, in their own units from ``robot``'s joint types ([rad] /
+    [rad/s] for revolute, [m] / [m/s] for prismatic; default: the shipped arm), over time in
+    [s]. Errors are desired - actual. Desired curves are blue and actual red, as in the thesis.
     """
-    fig = _figure(figsize=(13, 10))
-    axes = fig.subplots(4, 3, sharex=True)
+    units = _units(robot)
+    fig = _figure(figsize=(13, 12))
+    axes = fig.subplots(5, 3, sharex=True)
     t = result.t
+    pos, vel = [u.position for u in units], [u.velocity for u in units]
     rows = (
-        ("position", result.q_d, result.q, _POS_UNITS, 4),
-        ("position error", None, result.q_d - result.q, _POS_UNITS, 5),
-        ("velocity", result.v_d, result.v, _VEL_UNITS, 10),
-        ("velocity error", None, result.v_d - result.v, _VEL_UNITS, 11),
+        ("position", result.q_d, result.q, pos, 4),
+        ("position error", None, result.q_d - result.q, pos, 5),
+        ("|position error|", None, result.q_d - result.q, pos, 5),
+        ("velocity", result.v_d, result.v, vel, 10),
+        ("velocity error", None, result.v_d - result.v, vel, 11),
     )
-    for r, (label, desired, actual, units, first_fig) in enumerate(rows):
+    for r, (label, desired, actual, unit, first_fig) in enumerate(rows):
         for j in range(3):
             ax = axes[r, j]
+            fig_no = f"Fig. 4.{first_fig + 2 * j}"
             if desired is not None:
                 ax.plot(t, desired[:, j], color=_DESIRED, lw=1.5, label="desired")
                 ax.plot(t, actual[:, j], color=_ACTUAL, lw=1.0, ls="--", label="actual")
+            elif r == 2:
+                _log_error_panel(ax, t, actual[:, j], unit[j])
+                fig_no += " on a log axis"
             else:
                 ax.plot(t, actual[:, j], color=_ACTUAL, lw=1.0)
                 ax.axhline(0.0, color="0.6", lw=0.5)
-            ax.set_ylabel(f"{label} [{units[j]}]")
-            ax.set_title(f"{result.joint_names[j]} (Fig. 4.{first_fig + 2 * j})", fontsize="medium")
+            ax.set_ylabel(f"{label} [{unit[j]}]" + (", log" if r == 2 else ""))
+            ax.set_title(f"{result.joint_names[j]} ({fig_no})", fontsize="medium")
             ax.grid(True, alpha=0.3)
-            if r == 3:
+            if r == len(rows) - 1:
                 ax.set_xlabel("time [s]")
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside upper right", ncols=2)
     meta = result.metadata
     ctrl = meta.get("controller", {}).get("kind", "?")
     scen = meta.get("scenario", "?")
-    fig.suptitle(title or f"{ctrl} tracking, {scen} scenario (thesis Fig. 4.4-4.15)")
+    cites = "thesis Fig. 4.4-4.15" if scen == "thesis" else "layout of thesis Fig. 4.4-4.15"
+    fig.suptitle(title or f"{ctrl} tracking, {scen} scenario ({cites})")
     return fig
 
 
@@ -334,77 +424,166 @@ def _run_labels(results: Mapping[str, SimulationResult] | Sequence[SimulationRes
     return [f"{m.get('controller', {}).get('kind', '?')}\n{m.get('scenario', '?')}" for m in meta]
 
 
-def plot_comparison(results: Mapping[str, SimulationResult] | Sequence[SimulationResult]) -> Figure:
-    """Max and RMS position error per joint of several runs, beside the published errors.
+def _wrap(label: str, width: int = 16) -> str:
+    """Break a tick label into lines of at most ``width`` characters (keeping its own breaks)."""
+    return "\n".join(textwrap.fill(part, width) for part in label.split("\n"))
 
-    Reproduces the comparison of thesis ch. 4 (errors of Fig. 4.5, 4.7, 4.9): the thesis
-    TSK's 0.012, ref. [1]'s 0.1 and ref. [4]'s 0.2, drawn as lines on the max-error row
-    (read as [rad] for joints 1-2 and [m] for joint 3, see :mod:`scara_pin.metrics`). Rows:
-    max |e| and RMS e over the whole run; columns: joints; one bar per run, log scale.
-    ``results`` is a mapping label -> result, or a sequence labelled by controller and
-    scenario.
+
+def _scenario_title(scenarios: Sequence[str]) -> str:
+    """'on the thesis scenario (thesis ch. 4, Fig. 4.5, 4.7, 4.9)' or the scenarios, cited honestly."""
+    names = list(dict.fromkeys(scenarios))
+    which = f"the {names[0]} scenario" if len(names) == 1 else "the " + ", ".join(names) + " scenarios"
+    figs = ", Fig. 4.5, 4.7, 4.9" if names == ["thesis"] else ""
+    return f"on {which} vs thesis ch. 4{figs}"
+
+
+def _points(ax: Axes, values: Sequence[float], colors: Sequence[str]) -> None:
+    """Values as annotated points on a log axis; exact zeros as triangles on the bottom edge."""
+    x = np.arange(len(values))
+    v = np.asarray(values, dtype=np.float64)
+    positive = v > 0.0
+    ax.scatter(
+        x[positive], v[positive], c=[c for c, p in zip(colors, positive, strict=True) if p], s=45, zorder=3
+    )
+    for xi, vi in zip(x[positive], v[positive], strict=True):
+        ax.annotate(
+            f"{vi:.2g}", (xi, vi), xytext=(6, 0), textcoords="offset points", va="center", size="small"
+        )
+    bottom = ax.get_xaxis_transform()  # x in data, y in axes fraction
+    for xi in x[~positive]:
+        ax.plot([xi], [0.0], "v", color=colors[xi], ms=8, transform=bottom, clip_on=False, zorder=3)
+        ax.annotate(
+            "0 (exact)", (xi, 0.0), xycoords=bottom, xytext=(6, 4), textcoords="offset points", size="small"
+        )
+
+
+def _log_limits(ax: Axes, values: Sequence[float], extra: Sequence[float] = ()) -> None:
+    data = [float(x) for x in (*values, *extra) if x > 0.0 and np.isfinite(x)]
+    if data:
+        ax.set_ylim(min(data) / 4.0, max(data) * 4.0)
+
+
+def plot_comparison(
+    results: Mapping[str, SimulationResult] | Sequence[SimulationResult], *, robot: Robot | None = None
+) -> Figure:
+    """Max, steady-window max and RMS position error per joint of several runs, beside the published errors.
+
+    Reproduces the comparison of thesis ch. 4 (errors of Fig. 4.5, 4.7, 4.9 for the thesis
+    scenario): the thesis TSK's 0.012, ref. [1]'s 0.1 and ref. [4]'s 0.2 are drawn as lines on
+    the max-error row, compared per joint in its own unit because the thesis states none.
+    Rows: max |e| over the run, max |e| for t ≥ 1 s and RMS e; columns: joints (units from
+    ``robot``'s joint types, default the shipped arm). Each run is one point on a labelled
+    log axis, annotated with its value, coloured by its controller (:func:`controller_color`);
+    an exact zero is a triangle on the axis's bottom edge. The title names the controllers
+    and scenarios. ``results`` is a mapping label -> result, or a sequence labelled by
+    controller and scenario.
     """
     labels, runs = _run_labels(results), list(results.values() if isinstance(results, Mapping) else results)
     if not runs:
         raise ParameterError("plot_comparison needs at least one SimulationResult")
+    units = _units(robot)
     metrics = [tracking_metrics(r) for r in runs]
-    fig = _figure(figsize=(13, 7.5))
-    axes = fig.subplots(2, 3, sharex=True)
-    colors = [f"C{i % 10}" for i in range(len(runs))]
+    controllers = [m.controller for m in metrics]
+    colors = [controller_color(c) for c in controllers]
+    attrs: tuple[ErrorMetric, ...] = (
+        "max_abs_position_error",
+        "steady_max_abs_position_error",
+        "rms_position_error",
+    )
+    fig = _figure(figsize=(13, 10))
+    axes = fig.subplots(len(attrs), 3, sharex=True)
     for j in range(3):
-        for r, attr in enumerate(("max_abs_position_error", "rms_position_error")):
+        for r, attr in enumerate(attrs):
             ax, what = axes[r, j], _METRIC_LABELS[attr]
-            bars = ax.bar(range(len(runs)), [getattr(m.joints[j], attr) for m in metrics], color=colors)
-            ax.bar_label(bars, fmt="%.2g", fontsize="x-small")
+            values = [getattr(m.joints[j], attr) for m in metrics]
             ax.set_yscale("log")
-            ax.set_ylabel(f"{what} [{_POS_UNITS[j]}]")
+            refs = [pos for pos, _ in REFERENCE_ERRORS.values()] if r == 0 else []
+            _log_limits(ax, values, refs)
+            _points(ax, values, colors)
+            for (ref, pos), ls in zip(
+                ((k, p) for k, (p, _) in REFERENCE_ERRORS.items()), ("-", "--", ":"), strict=True
+            ):
+                if r == 0:
+                    ax.axhline(pos, color="k", lw=1.0, ls=ls, label=f"{ref}: {pos:g} ({_NO_UNIT})")
+            ax.set_ylabel(f"{what} [{units[j].position}], log scale")
             ax.set_title(f"{metrics[0].joints[j].name}: {what}", fontsize="medium")
-            ax.grid(True, axis="y", alpha=0.3)
-            if r == 0:
-                for (ref, (pos, _)), ls in zip(REFERENCE_ERRORS.items(), ("-", "--", ":"), strict=True):
-                    ax.axhline(pos, color="k", lw=1.0, ls=ls, label=f"{ref}: {pos:g}")
-        axes[1, j].set_xticks(range(len(runs)), labels, fontsize="small")
-    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncols=3)
-    fig.suptitle(f"Tracking error per joint vs the thesis (0.012) and refs. [1], [4] ({_ERROR_FIGS})")
+            ax.grid(True, axis="y", which="both", alpha=0.3)
+            ax.set_xlim(-0.5, len(runs) - 0.5)
+        axes[-1, j].set_xticks(range(len(runs)), [_wrap(lb) for lb in labels], fontsize="small")
+        axes[-1, j].tick_params(axis="x", labelrotation=30)
+        for tick in axes[-1, j].get_xticklabels():
+            tick.set_horizontalalignment("right")
+    handles, names = axes[0, 0].get_legend_handles_labels()
+    for c in dict.fromkeys(controllers):
+        handles.append(axes[0, 0].scatter([], [], c=controller_color(c), s=45))
+        names.append(c)
+    fig.legend(handles, names, loc="outside lower center", ncols=4, fontsize="small")
+    scenarios = [str(r.metadata.get("scenario", "?")) for r in runs]
+    fig.suptitle(
+        f"Tracking error per joint: {', '.join(dict.fromkeys(controllers))} "
+        f"{_scenario_title(scenarios)} (0.012, {_NO_UNIT})"
+    )
     return fig
 
 
 def plot_error_distribution(
-    batches: Mapping[str, BatchResult], *, metric: ErrorMetric = "max_abs_position_error"
+    batches: Mapping[str, BatchResult],
+    *,
+    metric: ErrorMetric = "max_abs_position_error",
+    robot: Robot | None = None,
 ) -> Figure:
     """Distributions of a tracking metric per joint over Monte-Carlo batches, per controller.
 
     One box plot per batch (label -> :class:`~scara_pin.batch.BatchResult`, e.g. one per
-    controller over the same sampled plants) with every robot as a dot, one panel per joint
-    ([rad] for joints 1-2, [m] for joint 3), log scale, and the thesis's 0.012 (ch. 4,
-    Fig. 4.5, 4.7, 4.9) as a line. ``metric`` names a field of
-    :class:`~scara_pin.batch.BatchMetrics`. Diverged robots (``inf``) are left out and counted
-    in the tick label.
+    controller over the same sampled plants) with every robot as a dot in its controller's
+    colour (:func:`controller_color`; the label when the batch has no metadata), one panel per
+    joint (units from ``robot``'s joint types, default the shipped arm), labelled log scale,
+    and the thesis's 0.012 (ch. 4, unit not stated) as a line. ``metric`` names a field of
+    :class:`~scara_pin.batch.BatchMetrics`. Diverged robots (``inf``) and exact zeros (which
+    a log axis cannot show) are left out and counted in the tick label.
     """
     if not batches or metric not in _METRIC_LABELS:
         raise ParameterError(f"need at least one BatchResult and a metric of {list(_METRIC_LABELS)}")
+    units = _units(robot)
     what = _METRIC_LABELS[metric]
     fig = _figure(figsize=(13, 4.8))
     axes = fig.subplots(1, 3, sharex=True)
+
+    def kind(label: str, b: BatchResult) -> str:
+        return str(b.metadata[0].get("controller", {}).get("kind", label)) if b.metadata else label
+
+    controllers = [kind(k, b) for k, b in batches.items()]
+    scenarios = [str(b.metadata[0].get("scenario", "?")) for b in batches.values() if b.metadata]
     dead = {k: int(b.metrics.diverged.sum()) for k, b in batches.items()}
-    ticks = [k + (f"\n{dead[k]} of {b.batch_size} diverged" if dead[k] else "") for k, b in batches.items()]
     sizes = "/".join(sorted({str(b.batch_size) for b in batches.values()}))
     for j, ax in enumerate(axes):
-        data: list[NDArray[np.float64]] = []
+        data: list[Array] = []
+        zeros: list[int] = []
         for b in batches.values():
             col = np.asarray(getattr(b.metrics, metric))[:, j]
-            data.append(col[np.isfinite(col)])
+            finite = col[np.isfinite(col)]
+            data.append(finite[finite > 0.0])
+            zeros.append(int((finite == 0.0).sum()))
         ax.boxplot(data, positions=range(len(data)), widths=0.5, showfliers=False)
         for i, d in enumerate(data):
             spread = i + np.linspace(-0.15, 0.15, d.size)  # deterministic jitter
-            ax.plot(spread, d, ".", color=f"C{i % 10}", alpha=0.5)
-        ax.axhline(_THESIS_ERROR, color="k", lw=1.0, label=f"thesis TSK: {_THESIS_ERROR:g}")
+            ax.plot(spread, d, ".", color=controller_color(controllers[i]), alpha=0.5)
+        ax.axhline(_THESIS_ERROR, color="k", lw=1.0, label=f"thesis TSK: {_THESIS_ERROR:g} ({_NO_UNIT})")
         ax.set_yscale("log")
-        ax.set_ylabel(f"{what} of joint {j + 1} [{_POS_UNITS[j]}]")
+        ax.set_ylabel(f"{what} of joint {j + 1} [{units[j].position}], log scale")
+        ticks = [
+            k
+            + (f"\n{dead[k]} of {b.batch_size} diverged" if dead[k] else "")
+            + (f"\n{zeros[i]} exactly 0" if zeros[i] else "")
+            for i, (k, b) in enumerate(batches.items())
+        ]
         ax.set_xticks(range(len(data)), ticks, fontsize="small")
         ax.grid(True, axis="y", alpha=0.3)
     fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center")
-    fig.suptitle(f"{what} over {sizes} sampled plants per controller vs the thesis ({_ERROR_FIGS}: 0.012)")
+    where = _scenario_title(scenarios) if scenarios else "vs thesis ch. 4"
+    fig.suptitle(
+        f"{what} over {sizes} sampled plants per controller ({', '.join(dict.fromkeys(controllers))}) {where}"
+    )
     return fig
 
 
