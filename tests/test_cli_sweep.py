@@ -110,7 +110,7 @@ def test_workers_and_a_local_dask_cluster_give_the_same_table(tmp_path: Path, sp
         (["sweep", "{spec}", "--out", "{tmp}/t.xlsx"], "give a .csv or .parquet file name"),
         (["sweep", "{spec}", "--workers", "0"], "--workers must be >= 1"),
         (["tune", "--budget", "10"], "buys less than two generations"),
-        (["tune", "--payload", "-1"], "need --payload >= 0 kg"),
+        (["tune", "--payload", "-1"], "--payload -1: every payload must be >= 0 kg"),
     ],
 )
 def test_bad_input_exits_two_without_traceback(

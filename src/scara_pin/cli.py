@@ -25,12 +25,12 @@ __all__ = ["main"]
 EXIT_CODES = "exit codes: 0 passed, 1 a check failed, 2 bad input (message on stderr), 3 internal error"
 
 
-class _Formatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+class _Formatter(argparse.ArgumentDefaultsHelpFormatter):
     """Help with every default shown (not None/False, not already in the text)."""
 
     def _get_help_string(self, action: argparse.Action) -> str | None:
         text = action.help or ""
-        if action.default in (None, False) or "default" in text:
+        if action.default is None or action.default is False or "default" in text:
             return text
         return super()._get_help_string(action)
 

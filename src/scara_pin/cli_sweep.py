@@ -27,6 +27,9 @@ from .exceptions import MissingDependencyError, ParameterError
 
 __all__ = ["add_commands"]
 
+_POSITION_UNITS = ("rad", "rad", "m")
+"""Position units of the thesis arm's joints (RRP), the only arm sweeps and tuning run on."""
+
 
 @contextmanager
 def _executor(scheduler: str | None, workers: int | None) -> Iterator[Executor | None]:
@@ -80,10 +83,15 @@ def _sweep(args: argparse.Namespace) -> int:
         f"{len(table)} rollouts ({spec.scenario}, {spec.duration:g} s each) in "
         f"{time.perf_counter() - start:.1f} s; wrote {args.out} (chunks kept in {store})"
     )
-    for col, label in (("max_error", "max |e| over joints"), ("steady_max_error", "max |e| for t ≥ 1 s")):
-        v = table[col]
-        worst = int(np.argmax(v))
-        print(f"{label:<22} median {np.median(v):.3e}  worst {v[worst]:.3e} (row {table['row'][worst]})")
+    print(f"{'metric':<22}{'joint':<7}{'unit':<6}{'median':>11}{'worst':>11}  row")
+    for col, label in (
+        ("max_abs_position_error", "max |e|"),
+        ("steady_max_abs_position_error", "max |e| t ≥ 1 s"),
+    ):
+        for j, unit in enumerate(_POSITION_UNITS, start=1):  # the thesis arm: revolute, revolute, prismatic
+            v = table[f"{col}_{j}"]
+            worst = int(np.argmax(v))
+            print(f"{label:<22}{j:<7}{unit:<6}{np.median(v):>11.3e}{v[worst]:>11.3e}  {table['row'][worst]}")
     print(f"saturated: {int(table['saturated'].sum())} rows; diverged: {int(table['diverged'].sum())} rows")
     return 0
 
@@ -137,11 +145,16 @@ def _tune(args: argparse.Namespace) -> int:
     on = "; ".join(f"payload {p:g} kg, mass error {e:g}" for p, e in variants)
     head = f"fuzzy-ct gains tuned on {args.scenario} ({args.duration:g} s), {res.rollouts} rollouts"
     print(f"{head}; plants: {on}\n")
-    print(f"{'gains':<10}{'cost':>10}{'max|e| t≥1s':>14}   max|τ|/limit per joint (worst plant)")
+    units = ", ".join(_POSITION_UNITS)
+    print(
+        f"{'gains':<10}{'cost [-]':>10}   max|e| t≥1s per joint [{units}]    max|τ|/limit per joint [-]"
+        " (worst plant)"
+    )
     for label, ev in (("hand-set", res.before), ("tuned", res.after)):
         ratio = np.max([[j.max_abs_torque / j.effort_limit for j in m.joints] for m in ev.metrics], axis=0)
-        err = ev.steady_max_abs_position_error
-        print(f"{label:<10}{ev.cost:>10.4g}{err:>14.3e}   {np.round(ratio, 3).tolist()}")
+        err = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
+        errs = "  ".join(f"{e:.3e}" for e in err)
+        print(f"{label:<10}{ev.cost:>10.4g}   {errs:<36}{np.round(ratio, 3).tolist()}")
     print(
         f"\nω [rad/s] {np.round(res.omega, 2).tolist()}, ζ {np.round(res.zeta, 3).tolist()}, "
         f"error range [rad, rad, m] {np.round(res.error_range, 5).tolist()}"
