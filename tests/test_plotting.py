@@ -7,9 +7,12 @@ it reproduces, and the data: curves equal the inputs over the right extents.
 
 from __future__ import annotations
 
+import importlib.util
+import itertools
 import re
 import subprocess
 import sys
+from dataclasses import replace
 from io import BytesIO
 from pathlib import Path
 from typing import Any, cast
@@ -17,7 +20,9 @@ from typing import Any, cast
 import numpy as np
 import pytest
 from matplotlib.axes import Axes
-from matplotlib.collections import QuadMesh
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.collections import PathCollection, QuadMesh
+from matplotlib.colors import to_rgba
 from matplotlib.container import StemContainer
 from matplotlib.figure import Figure
 from matplotlib.image import AxesImage
@@ -28,9 +33,11 @@ from numpy.typing import NDArray
 from scara_pin import MissingDependencyError, ParameterError, Robot, StateError
 from scara_pin import closed_form as cf
 from scara_pin.batch import BatchMetrics, BatchResult
-from scara_pin.control import PID, FuzzyGains
+from scara_pin.control import CONTROLLERS, PID, FuzzyGains
 from scara_pin.metrics import REFERENCE_ERRORS, tracking_metrics
 from scara_pin.plotting import (
+    CONTROLLER_COLORS,
+    controller_color,
     plot_comparison,
     plot_control_surface,
     plot_errata,
@@ -94,18 +101,20 @@ def line_data(ax: Axes) -> list[tuple[Array, Array]]:
 
 def test_tracking_grid_is_the_thesis_figures(short_result: SimulationResult) -> None:
     fig = plot_tracking(short_result)
-    assert_si_and_cited(fig, 12)
+    assert_si_and_cited(fig, 15)
     assert "Fig. 4.4-4.15" in fig.get_suptitle()
-    axes = np.array(fig.axes).reshape(4, 3)
+    axes = np.array(fig.axes).reshape(5, 3)
     r = short_result
+    e = r.q_d - r.q
     expected = [
         [r.q_d, r.q],
-        [r.q_d - r.q],
+        [e],
+        [np.where(np.abs(e) > 0, np.abs(e), np.nan)],  # |e| on a log axis, exact zeros left out
         [r.v_d, r.v],
         [r.v_d - r.v],
     ]
     figs = set()
-    for row in range(4):
+    for row in range(5):
         for j in range(3):
             ax = axes[row, j]
             data = [(x, y) for x, y in line_data(ax) if x.size == r.t.size]
@@ -113,12 +122,45 @@ def test_tracking_grid_is_the_thesis_figures(short_result: SimulationResult) -> 
             for (x, y), want in zip(data, expected[row], strict=True):
                 assert (x[0], x[-1]) == (r.t[0], r.t[-1])
                 np.testing.assert_array_equal(y, want[:, j])
-            unit = ("rad", "rad", "m")[j] + ("" if row < 2 else "/s")
-            assert ax.get_ylabel().endswith(f"[{unit}]")
+            unit = ("rad", "rad", "m")[j] + ("/s" if row > 2 else "")
+            assert UNIT.search(ax.get_ylabel()).group(0) == f"[{unit}]"  # type: ignore[union-attr]
+            assert ax.get_yscale() == ("log" if row == 2 else "linear")
             figs.add(int(re.search(r"Fig\. 4\.(\d+)", ax.get_title()).group(1)))  # type: ignore[union-attr]
     assert figs == set(range(4, 16))
-    assert [ax.get_xlabel() for ax in axes[3]] == ["time [s]"] * 3
+    assert [ax.get_xlabel() for ax in axes[4]] == ["time [s]"] * 3
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["desired", "actual"]
+
+
+def assert_log_error_row_shows_the_steady_error(fig: Figure, result: SimulationResult) -> None:
+    """The |e| row is log scale, its range holds the steady max and the peak, and both are marked."""
+    axes = np.array(fig.axes).reshape(5, 3)
+    metrics = tracking_metrics(result)
+    for j, ax in enumerate(axes[2]):
+        steady = metrics.joints[j].steady_max_abs_position_error
+        peak = metrics.joints[j].max_abs_position_error
+        low, high = ax.get_ylim()
+        assert ax.get_yscale() == "log" and "log" in ax.get_ylabel()
+        assert 0 < low < steady < high and peak < high
+        assert high / low < 1e16  # a legible range, not an automatic floor at the double epsilon
+        flat = [float(np.asarray(ln.get_ydata())[0]) for ln in ax.get_lines() if len(ln.get_ydata()) == 2]
+        assert steady in flat and REFERENCE_ERRORS["thesis TSK (ch. 4)"][0] in flat
+        texts = [t.get_text() for t in ax.texts]
+        unit = ("rad", "rad", "m")[j]
+        assert f"max for t ≥ 1 s: {steady:.2e} {unit}" in texts
+        assert any("0.012" in t and "unit not stated" in t for t in texts)
+
+
+def test_tracking_log_row_makes_the_steady_error_legible(thesis_result: SimulationResult) -> None:
+    fig = render(plot_tracking(thesis_result))
+    assert_log_error_row_shows_the_steady_error(fig, thesis_result)
+
+
+def test_tracking_title_cites_the_thesis_only_for_its_scenario(robot: Robot) -> None:
+    from scara_pin.trajectory import scenario
+
+    circle = simulate(robot, PID(gravity_model=robot), scenario("circle"), 0.2)
+    title = render(plot_tracking(circle)).get_suptitle()
+    assert "pid" in title and "circle" in title and "layout of thesis Fig. 4.4-4.15" in title
 
 
 # --- memberships (Fig. 3.13-3.15) -------------------------------------------------------------
@@ -254,28 +296,80 @@ def test_errata_rejects_bad_sweeps(generic_robot: Robot) -> None:
 def two_runs(robot: Robot) -> dict[str, SimulationResult]:
     traj = ThesisTrajectory()
     return {
-        "pid": simulate(robot, PID(gravity_model=robot), traj, 0.5),
-        "pid, soft": simulate(robot, PID(kp=900.0, ki=0.0, kd=60.0, gravity_model=robot), traj, 0.5),
+        "pid": simulate(robot, PID(gravity_model=robot), traj, 1.2),
+        "pid, soft": simulate(robot, PID(kp=900.0, ki=0.0, kd=60.0, gravity_model=robot), traj, 1.2),
     }
 
 
-def test_comparison_bars_are_the_metrics(two_runs: dict[str, SimulationResult]) -> None:
+def scatter_points(ax: Axes) -> tuple[Array, list[tuple[float, ...]]]:
+    """Values and face colours of the points drawn on ``ax``."""
+    pts = [c for c in ax.collections if isinstance(c, PathCollection) and len(c.get_offsets())]
+    assert len(pts) == 1
+    return np.asarray(pts[0].get_offsets())[:, 1], [tuple(c) for c in pts[0].get_facecolors()]
+
+
+def test_comparison_points_are_the_metrics(two_runs: dict[str, SimulationResult]) -> None:
     fig = plot_comparison(two_runs)
-    assert_si_and_cited(fig, 6)
-    axes = np.array(fig.axes).reshape(2, 3)
+    assert_si_and_cited(fig, 9)
+    axes = np.array(fig.axes).reshape(3, 3)
     metrics = [tracking_metrics(r) for r in two_runs.values()]
+    attrs = ("max_abs_position_error", "steady_max_abs_position_error", "rms_position_error")
+    pid = to_rgba(controller_color("pid"))
     for j in range(3):
-        heights = [[p.get_height() for p in axes[r, j].patches if isinstance(p, Rectangle)] for r in range(2)]
-        assert heights[0] == [m.joints[j].max_abs_position_error for m in metrics]
-        assert heights[1] == [m.joints[j].rms_position_error for m in metrics]
+        for row, attr in enumerate(attrs):
+            ax = axes[row, j]
+            want = [getattr(m.joints[j], attr) for m in metrics]
+            values, colors = scatter_points(ax)
+            np.testing.assert_array_equal(values, want)
+            assert colors == [pid, pid]  # colour = controller, not position
+            assert [t.get_text() for t in ax.texts] == [f"{v:.2g}" for v in want]  # every value annotated
+            low, high = ax.get_ylim()
+            assert ax.get_yscale() == "log" and ax.get_ylabel().endswith("log scale")
+            assert low < min(want) and max(want) < high and high / low < 1e3 * max(want) / min(want)
+            assert not any(isinstance(p, Rectangle) and p.get_height() > 0 for p in ax.patches)  # no bars
         refs = sorted(float(np.asarray(ln.get_ydata())[0]) for ln in axes[0, j].get_lines())
         assert refs == sorted(pos for pos, _ in REFERENCE_ERRORS.values())
-        assert axes[0, j].get_ylabel() == f"max |e| [{('rad', 'rad', 'm')[j]}]"
-    assert [t.get_text() for t in axes[1, 0].get_xticklabels()] == list(two_runs)
+        assert axes[0, j].get_ylabel() == f"max |e| [{('rad', 'rad', 'm')[j]}], log scale"
+    assert [t.get_text() for t in axes[2, 0].get_xticklabels()] == list(two_runs)
+    title = fig.get_suptitle()
+    assert "pid" in title and "thesis scenario" in title and "Fig. 4.5, 4.7, 4.9" in title
+    assert "unit not stated" in title
     by_metadata = plot_comparison(list(two_runs.values()))
-    assert [t.get_text() for t in by_metadata.axes[3].get_xticklabels()] == ["pid\nthesis"] * 2
+    assert [t.get_text() for t in by_metadata.axes[6].get_xticklabels()] == ["pid\nthesis"] * 2
     with pytest.raises(ParameterError):
         plot_comparison([])
+
+
+def test_comparison_shows_exact_zeros_and_names_other_scenarios(robot: Robot) -> None:
+    from scara_pin.trajectory import scenario
+
+    run = simulate(robot, PID(gravity_model=robot), scenario("circle"), 1.2)
+    q = run.q.copy()
+    q[:, 0] = run.q_d[:, 0]  # joint 1 follows exactly: its errors are 0
+    exact = replace(run, q=q)
+    fig = render(plot_comparison({"pid": run, "pid, exact joint 3": exact}))
+    ax = np.array(fig.axes).reshape(3, 3)[0, 0]
+    values, _ = scatter_points(ax)
+    np.testing.assert_array_equal(values, [tracking_metrics(run).joints[0].max_abs_position_error])
+    zeros = [ln for ln in ax.get_lines() if ln.get_marker() == "v"]
+    assert len(zeros) == 1 and list(zeros[0].get_xdata()) == [1]  # drawn at its run, on the bottom edge
+    assert "0 (exact)" in [t.get_text() for t in ax.texts]
+    title = fig.get_suptitle()
+    assert "circle scenario" in title and "Fig. 4.5" not in title and "thesis ch. 4" in title
+
+
+def test_comparison_tick_labels_do_not_overlap(two_runs: dict[str, SimulationResult]) -> None:
+    run = two_runs["pid"]
+    long = {f"{name}, payload {p:g} kg, masses +20 %": run for name in ("pid", "fuzzy-pd") for p in (0.5, 1)}
+    fig = plot_comparison(long)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    for ax in fig.axes[6:]:
+        boxes = [t.get_window_extent(renderer) for t in ax.get_xticklabels()]
+        assert len(boxes) == 4
+        for a, b in itertools.pairwise(boxes):
+            assert not a.overlaps(b), (a, b)
 
 
 def fake_batch(values: Array, diverged: NDArray[np.bool_]) -> BatchResult:
@@ -289,21 +383,35 @@ def test_error_distribution_boxes_are_the_batch_metrics() -> None:
     rng = np.random.default_rng(5)
     a = 10.0 ** rng.uniform(-4, -2, (12, 3))
     b = 10.0 ** rng.uniform(-3, -1, (12, 3))
+    b[4, 0] = 0.0  # an exact zero: left out of a log axis, counted in the tick
     dead = np.zeros(12, dtype=bool)
     dead[[2, 7]] = True
-    fig = plot_error_distribution({"A": fake_batch(a, np.zeros(12, dtype=bool)), "B": fake_batch(b, dead)})
+    batches = {"fuzzy-ct": fake_batch(a, np.zeros(12, dtype=bool)), "pid": fake_batch(b, dead)}
+    fig = plot_error_distribution(batches)
     assert_si_and_cited(fig, 3)
     for j, ax in enumerate(fig.axes):
-        dots = [np.asarray(ln.get_ydata(), float) for ln in ax.get_lines() if ln.get_marker() == "."]
-        np.testing.assert_array_equal(dots[0], a[:, j])
-        np.testing.assert_array_equal(dots[1], b[~dead, j])  # diverged robots left out
+        dots = [ln for ln in ax.get_lines() if ln.get_marker() == "."]
+        np.testing.assert_array_equal(np.asarray(dots[0].get_ydata(), float), a[:, j])
+        keep = ~dead & (b[:, j] > 0)
+        np.testing.assert_array_equal(np.asarray(dots[1].get_ydata(), float), b[keep, j])
+        assert [to_rgba(d.get_color()) for d in dots] == [to_rgba(controller_color(k)) for k in batches]
         medians = sorted(float(y[0]) for x, y in line_data(ax) if x.size == 2 and y[0] == y[1])
-        for want in (np.median(a[:, j]), np.median(b[~dead, j])):
+        for want in (np.median(a[:, j]), np.median(b[keep, j])):
             assert min(abs(m - want) for m in medians) < 1e-15
-        assert ax.get_yscale() == "log" and ax.get_ylabel().endswith(f"[{('rad', 'rad', 'm')[j]}]")
-    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["A", "B\n2 of 12 diverged"]
+        assert ax.get_yscale() == "log"
+        assert ax.get_ylabel().endswith(f"[{('rad', 'rad', 'm')[j]}], log scale")
+    ticks = [t.get_text() for t in fig.axes[0].get_xticklabels()]
+    assert ticks == ["fuzzy-ct", "pid\n2 of 12 diverged\n1 exactly 0"]
+    assert "fuzzy-ct, pid" in fig.get_suptitle()
     with pytest.raises(ParameterError):
         plot_error_distribution({"A": fake_batch(a, dead)}, metric="max_abs_torque")  # type: ignore[arg-type]
+
+
+def test_one_colour_per_controller_across_figures() -> None:
+    assert len(set(CONTROLLER_COLORS.values())) == len(CONTROLLER_COLORS)
+    assert set(CONTROLLER_COLORS) >= set(CONTROLLERS)
+    assert controller_color("my-law") == controller_color("my-law")  # stable for others too
+    assert controller_color("my-law") not in CONTROLLER_COLORS.values()
 
 
 # --- files and the optional dependency --------------------------------------------------------
@@ -343,5 +451,17 @@ def test_readme_figure_is_generated_by_the_script(tmp_path: Path) -> None:
     out = tmp_path / "fig.png"
     script = repo / "scripts" / "make_readme_figure.py"
     subprocess.run([sys.executable, str(script), str(out)], check=True, capture_output=True)
-    assert _png_size(out.read_bytes()) == _png_size(committed) == (1040, 800)
+    assert _png_size(out.read_bytes()) == _png_size(committed) == (1040, 960)
     assert abs(out.stat().st_size - len(committed)) < 0.05 * len(committed)
+
+
+def test_readme_figure_shows_the_steady_state_error_on_a_log_axis() -> None:
+    """The README figure's |e| row: log scale, a range holding the t ≥ 1 s maximum it marks."""
+    path = Path(__file__).resolve().parents[1] / "scripts" / "make_readme_figure.py"
+    spec = importlib.util.spec_from_file_location("make_readme_figure", path)
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    result, fig = script.figure()
+    render(fig)
+    assert_log_error_row_shows_the_steady_error(fig, result)

@@ -152,7 +152,7 @@ def _log_error_panel(ax: Axes, t: Array, e: Array, unit: str) -> None:
             low = worst / 100.0
             ax.axhline(worst, color="k", lw=0.8, ls="--")
             ax.annotate(
-                f"max for t ≥ {STEADY_FROM:g} s: {worst:.2g} {unit}",
+                f"max for t ≥ {STEADY_FROM:g} s: {worst:.2e} {unit}",
                 (t[-1], worst),
                 xytext=(-4, 3),
                 textcoords="offset points",
@@ -438,23 +438,27 @@ def _scenario_title(scenarios: Sequence[str]) -> str:
 
 
 def _points(ax: Axes, values: Sequence[float], colors: Sequence[str]) -> None:
-    """Values as annotated points on a log axis; exact zeros as triangles on the bottom edge."""
+    """Values as annotated points on a log axis; exact zeros as triangles on the bottom edge.
+
+    A value that does not exist (NaN: e.g. no sample at t ≥ 1 s in a shorter run) is written
+    "n/a" on the bottom edge.
+    """
     x = np.arange(len(values))
     v = np.asarray(values, dtype=np.float64)
     positive = v > 0.0
-    ax.scatter(
-        x[positive], v[positive], c=[c for c, p in zip(colors, positive, strict=True) if p], s=45, zorder=3
-    )
+    shown = [c for c, p in zip(colors, positive, strict=True) if p]
+    ax.scatter(x[positive], v[positive], c=shown, s=45, zorder=3)
     for xi, vi in zip(x[positive], v[positive], strict=True):
         ax.annotate(
             f"{vi:.2g}", (xi, vi), xytext=(6, 0), textcoords="offset points", va="center", size="small"
         )
     bottom = ax.get_xaxis_transform()  # x in data, y in axes fraction
     for xi in x[~positive]:
-        ax.plot([xi], [0.0], "v", color=colors[xi], ms=8, transform=bottom, clip_on=False, zorder=3)
-        ax.annotate(
-            "0 (exact)", (xi, 0.0), xycoords=bottom, xytext=(6, 4), textcoords="offset points", size="small"
-        )
+        zero = bool(v[xi] == 0.0)
+        if zero:
+            ax.plot([xi], [0.0], "v", color=colors[xi], ms=8, transform=bottom, clip_on=False, zorder=3)
+        text = "0 (exact)" if zero else "n/a"
+        ax.annotate(text, (xi, 0.0), xycoords=bottom, xytext=(6, 4), textcoords="offset points", size="small")
 
 
 def _log_limits(ax: Axes, values: Sequence[float], extra: Sequence[float] = ()) -> None:
@@ -508,11 +512,10 @@ def plot_comparison(
             ax.set_ylabel(f"{what} [{units[j].position}], log scale")
             ax.set_title(f"{metrics[0].joints[j].name}: {what}", fontsize="medium")
             ax.grid(True, axis="y", which="both", alpha=0.3)
-            ax.set_xlim(-0.5, len(runs) - 0.5)
-        axes[-1, j].set_xticks(range(len(runs)), [_wrap(lb) for lb in labels], fontsize="small")
-        axes[-1, j].tick_params(axis="x", labelrotation=30)
-        for tick in axes[-1, j].get_xticklabels():
-            tick.set_horizontalalignment("right")
+            ax.set_xlim(-0.5, len(runs) - 0.2)  # room for the last point's label
+        # wrapped to the width of one run's slot (a panel holds ~40 small characters)
+        width = max(6, 36 // len(runs))
+        axes[-1, j].set_xticks(range(len(runs)), [_wrap(lb, width) for lb in labels], fontsize="small")
     handles, names = axes[0, 0].get_legend_handles_labels()
     for c in dict.fromkeys(controllers):
         handles.append(axes[0, 0].scatter([], [], c=controller_color(c), s=45))
