@@ -303,9 +303,9 @@ def two_runs(robot: Robot) -> dict[str, SimulationResult]:
 
 def scatter_points(ax: Axes) -> tuple[Array, list[tuple[float, ...]]]:
     """Values and face colours of the points drawn on ``ax``."""
-    pts = [c for c in ax.collections if isinstance(c, PathCollection) and len(c.get_offsets())]
+    pts = [c for c in ax.collections if isinstance(c, PathCollection) and np.size(c.get_offsets())]
     assert len(pts) == 1
-    return np.asarray(pts[0].get_offsets())[:, 1], [tuple(c) for c in pts[0].get_facecolors()]
+    return np.asarray(pts[0].get_offsets())[:, 1], [tuple(c) for c in np.asarray(pts[0].get_facecolor())]
 
 
 def test_comparison_points_are_the_metrics(two_runs: dict[str, SimulationResult]) -> None:
@@ -363,8 +363,8 @@ def test_comparison_tick_labels_do_not_overlap(two_runs: dict[str, SimulationRes
     long = {f"{name}, payload {p:g} kg, masses +20 %": run for name in ("pid", "fuzzy-pd") for p in (0.5, 1)}
     fig = plot_comparison(long)
     canvas = FigureCanvasAgg(fig)
-    canvas.draw()
-    renderer = canvas.get_renderer()
+    canvas.draw()  # type: ignore[no-untyped-call]
+    renderer = canvas.get_renderer()  # type: ignore[no-untyped-call]
     for ax in fig.axes[6:]:
         boxes = [t.get_window_extent(renderer) for t in ax.get_xticklabels()]
         assert len(boxes) == 4
@@ -401,7 +401,12 @@ def test_error_distribution_boxes_are_the_batch_metrics() -> None:
         assert ax.get_yscale() == "log"
         assert ax.get_ylabel().endswith(f"[{('rad', 'rad', 'm')[j]}], log scale")
     ticks = [t.get_text() for t in fig.axes[0].get_xticklabels()]
-    assert ticks == ["fuzzy-ct", "pid\n2 of 12 diverged\n1 exactly 0"]
+    assert ticks == ["fuzzy-ct", "pid\n2 of 12 diverged"]
+    zero_marks = [[ln for ln in ax.get_lines() if ln.get_marker() == "v"] for ax in fig.axes]
+    assert [len(z) for z in zero_marks] == [1, 0, 0] and np.asarray(
+        zero_marks[0][0].get_xdata()
+    ).tolist() == [1]
+    assert [t.get_text() for t in fig.axes[0].texts] == ["1 × 0 (exact)"]
     assert "fuzzy-ct, pid" in fig.get_suptitle()
     with pytest.raises(ParameterError):
         plot_error_distribution({"A": fake_batch(a, dead)}, metric="max_abs_torque")  # type: ignore[arg-type]

@@ -543,7 +543,8 @@ def plot_error_distribution(
     joint (units from ``robot``'s joint types, default the shipped arm), labelled log scale,
     and the thesis's 0.012 (ch. 4, unit not stated) as a line. ``metric`` names a field of
     :class:`~scara_pin.batch.BatchMetrics`. Diverged robots (``inf``) and exact zeros (which
-    a log axis cannot show) are left out and counted in the tick label.
+    a log axis cannot show) are left out of the boxes; the first are counted in the tick label,
+    the second marked by a triangle on the bottom edge with their count.
     """
     if not batches or metric not in _METRIC_LABELS:
         raise ParameterError(f"need at least one BatchResult and a metric of {list(_METRIC_LABELS)}")
@@ -558,6 +559,7 @@ def plot_error_distribution(
     controllers = [kind(k, b) for k, b in batches.items()]
     scenarios = [str(b.metadata[0].get("scenario", "?")) for b in batches.values() if b.metadata]
     dead = {k: int(b.metrics.diverged.sum()) for k, b in batches.items()}
+    items = list(batches.items())
     sizes = "/".join(sorted({str(b.batch_size) for b in batches.values()}))
     for j, ax in enumerate(axes):
         data: list[Array] = []
@@ -574,11 +576,20 @@ def plot_error_distribution(
         ax.axhline(_THESIS_ERROR, color="k", lw=1.0, label=f"thesis TSK: {_THESIS_ERROR:g} ({_NO_UNIT})")
         ax.set_yscale("log")
         ax.set_ylabel(f"{what} of joint {j + 1} [{units[j].position}], log scale")
+        bottom = ax.get_xaxis_transform()  # x in data, y in axes fraction
+        for i, n_zero in enumerate(zeros):
+            if n_zero:
+                color = controller_color(controllers[i])
+                ax.plot([i], [0.0], "v", color=color, ms=8, transform=bottom, clip_on=False, zorder=3)
+                ax.annotate(
+                    f"{n_zero} × 0 (exact)",
+                    (i, 0.0),
+                    xycoords=bottom,
+                    xytext=(6, 4),
+                    textcoords="offset points",
+                )
         ticks = [
-            k
-            + (f"\n{dead[k]} of {b.batch_size} diverged" if dead[k] else "")
-            + (f"\n{zeros[i]} exactly 0" if zeros[i] else "")
-            for i, (k, b) in enumerate(batches.items())
+            k + (f"\n{dead[k]} of {b.batch_size} diverged" if dead[k] else "") for k, b in batches.items()
         ]
         ax.set_xticks(range(len(data)), ticks, fontsize="small")
         ax.grid(True, axis="y", alpha=0.3)
