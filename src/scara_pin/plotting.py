@@ -559,7 +559,6 @@ def plot_error_distribution(
     controllers = [kind(k, b) for k, b in batches.items()]
     scenarios = [str(b.metadata[0].get("scenario", "?")) for b in batches.values() if b.metadata]
     dead = {k: int(b.metrics.diverged.sum()) for k, b in batches.items()}
-    items = list(batches.items())
     sizes = "/".join(sorted({str(b.batch_size) for b in batches.values()}))
     for j, ax in enumerate(axes):
         data: list[Array] = []
