@@ -203,3 +203,62 @@ def test_live_viewer_updates_the_browser(tab: Tab, robot: scara_pin.Robot) -> No
     assert changed(first, again).sum() <= 0.01 * changed(first, second).sum()
     assert tab.errors == []
     assert tab.blocked == []
+
+
+def test_exported_html_shows_both_paths_the_floor_and_its_controls(
+    tab: Tab, short_result: SimulationResult, tmp_path: Path, robot: scara_pin.Robot
+) -> None:
+    path = export_html(short_result, tmp_path / "run.html", robot=robot)
+    page = tab.open(path.as_uri(), allow="file://")
+    page.wait_for_function("() => viewer.animator.actions.length > 0")
+    page.click("#scara-pin-play")  # it plays by itself: the button pauses it
+    assert page.evaluate("viewer.animator.playing") is False
+    assert page.inner_text("#scara-pin-play").endswith("play")
+    assert "space: play / pause" in page.inner_text("#scara-pin-hint")
+
+    # desired (dots) and actual (line) paths: each visible on its own
+    both = tab.screenshot()
+    for name in ("desired", "actual"):
+        tab.set_visible(f"/meshcat/paths/{name}", False)
+        assert changed(both, tab.screenshot()).sum() > 100, f"the {name} path is hidden"
+        tab.set_visible(f"/meshcat/paths/{name}", True)
+
+    # the floor grid lies at the bottom of the base (meshcat's own grid, at the arm plane, hidden)
+    visual = pinocchio_visual_model(robot.model, robot.urdf_text)
+    base = [g for g in visual.geometryObjects if g.parentJoint == 0]
+    bottom = min(
+        float(g.placement.translation[2]) - float(g.geometry.halfSide[2])
+        for g in base
+        if hasattr(g.geometry, "halfSide")
+    )
+    floor: dict[str, Any] = page.evaluate(
+        "() => { const floor = viewer.scene_tree.find(['meshcat', 'floor']).object.children[0];"
+        " floor.updateMatrixWorld(true); floor.geometry.computeBoundingBox();"
+        " const box = floor.geometry.boundingBox.clone().applyMatrix4(floor.matrixWorld);"
+        " return {low: box.min.y, high: box.max.y, span: box.max.x - box.min.x,"
+        " grid: viewer.scene_tree.find(['Grid']).object.visible}; }"
+    )
+    assert floor["low"] == pytest.approx(bottom, abs=1e-6) and floor["high"] == pytest.approx(
+        bottom, abs=1e-6
+    )
+    assert floor["span"] >= 2 * (robot.params.l1 + robot.params.l2) and floor["grid"] is False
+    tab.set_visible("/meshcat/floor", False)
+    assert changed(both, tab.screenshot()).mean() > 0.01, "no floor grid on the page"
+    tab.set_visible("/meshcat/floor", True)
+
+    # scrub with the slider, then play and pause with the space bar
+    page.fill("#scara-pin-scrub", "0.2")
+    early = tab.screenshot()
+    page.fill("#scara-pin-scrub", "1.8")
+    late = tab.screenshot()
+    assert page.evaluate("viewer.animator.time") == pytest.approx(1.8)
+    assert page.inner_text("#scara-pin-time").startswith("1.80 s")
+    assert changed(early, late).sum() > 300, "scrubbing does not move the arm"
+    page.keyboard.press("Space")
+    assert page.evaluate("viewer.animator.playing") is True
+    page.wait_for_function("() => viewer.animator.time > 1.85")
+    page.keyboard.press("Space")
+    assert page.evaluate("viewer.animator.playing") is False
+    (tmp_path / "late.png").write_bytes(page.screenshot())  # for a person to look at
+    assert tab.errors == []
+    assert tab.blocked == []

@@ -34,7 +34,14 @@ from scara_pin.exceptions import (
 )
 from scara_pin.result import SimulationResult
 from scara_pin.urdf_io import pinocchio_visual_model
-from scara_pin.visualization import Viewer, export_html, playback_cell, playback_html
+from scara_pin.visualization import (
+    ACTUAL_PATH_COLOR,
+    DESIRED_PATH_COLOR,
+    Viewer,
+    export_html,
+    playback_cell,
+    playback_html,
+)
 
 
 def embedded_commands(page: str) -> list[dict[str, Any]]:
@@ -103,8 +110,17 @@ def test_html_paths_are_the_end_effector_paths(
         np.testing.assert_allclose(drawn[[0, -1]], path[[0, -1]], atol=1e-6)
         gap = np.linalg.norm(drawn[:, None, :] - path[None, :, :], axis=2).min(axis=1)
         assert gap.max() < 1e-6  # every vertex is a sample of the path
-        colors.add(obj["materials"][0]["color"])
-    assert len(colors) == 2
+        if name == "desired":  # dots, coloured per vertex (the material is white)
+            assert obj["object"]["type"] == "Points"
+            rgb = obj["geometries"][0]["data"]["attributes"]["color"]["array"]
+            rgb = np.unique(np.frombuffer(rgb.data, dtype=np.float32).reshape(-1, 3), axis=0)
+            assert rgb.shape == (1, 3)
+            colors.add(int((np.round(rgb[0] * 255).astype(int) * [1 << 16, 1 << 8, 1]).sum()))
+        else:  # a line, thickened by a trail of small dots of the same colour
+            assert obj["object"]["type"] == "Line"
+            assert commands["/meshcat/paths/actual/trail"]["object"]["object"]["type"] == "Points"
+            colors.add(obj["materials"][0]["color"])
+    assert colors == {DESIRED_PATH_COLOR, ACTUAL_PATH_COLOR}
 
 
 def test_html_play_once_and_fps(short_result: SimulationResult, robot: scara_pin.Robot) -> None:

@@ -4,9 +4,12 @@
 and plays a :class:`~scara_pin.result.SimulationResult` in real time. :func:`export_html` writes
 one self-contained page (meshcat's viewer script from the meshcat wheel, inlined, and the recorded
 scene and animation) that needs no server and no network; :func:`playback_cell` shows it inline in
-Jupyter. Both draw the URDF's visual model (Pinocchio's ``MeshcatVisualizer``) and the desired
-(green) and actual (magenta) end-effector paths. This module is the only one importing meshcat,
-and ``import scara_pin`` does not import it.
+Jupyter. Both draw the URDF's visual model (Pinocchio's ``MeshcatVisualizer``), the desired
+end-effector path as green dots and the actual one as a magenta line (so neither hides the
+other where they coincide), and meshcat's grid at the bottom of the base, where the arm stands.
+The standalone page adds play/pause and time-scrub controls of its own (space bar: play/pause)
+that work offline. This module is the only one importing meshcat, and ``import scara_pin``
+does not import it.
 """
 
 from __future__ import annotations
@@ -43,13 +46,31 @@ __all__ = [
 Array = NDArray[np.float64]
 
 DESIRED_PATH_COLOR = 0x1A9E1A
-"""Colour of the desired end-effector path (green), 0xRRGGBB."""
+"""Colour of the desired end-effector path (green dots), 0xRRGGBB."""
 
 ACTUAL_PATH_COLOR = 0xD400D4
-"""Colour of the actual end-effector path (magenta), 0xRRGGBB."""
+"""Colour of the actual end-effector path (magenta line), 0xRRGGBB."""
+
+_DOT_SPACING = 0.05
+"""Path length between desired-path dots in [m]: they read as a path and leave the actual one seen."""
+
+_DOT_SIZE = 0.03
+"""Diameter of a desired-path dot in [m] (it scales with distance, like the arm)."""
+
+_TRAIL_SIZE = 0.012
+"""Diameter of the dots that thicken the actual path's line, in [m]."""
 
 _MAX_PATH_POINTS = 2000
 """Vertices per drawn path: ample for a smooth curve, bounded for a 1 kHz run."""
+
+_FLOOR_HALF_SIZE = 1.2
+"""Half the side of the floor grid in [m]: the 1 m reach of the arm and a margin."""
+
+_FLOOR_CELL = 0.1
+"""Side of a floor grid cell in [m]."""
+
+_FLOOR_COLOR = 0x7A7A7A
+"""Colour of the floor grid lines (grey), 0xRRGGBB."""
 
 _CAMERA_TARGET = (0.0, 0.0, 0.1)
 """Point the default camera looks at, in the base frame [m] (the arm's mid-height)."""
@@ -88,9 +109,11 @@ def _load_scene(vis: Any, robot: Robot) -> Any:
     """Load the arm's visual model into ``vis`` and aim the default camera at it."""
     from pinocchio.visualize import MeshcatVisualizer
 
-    viz = MeshcatVisualizer(robot.model, None, pinocchio_visual_model(robot.model, robot.urdf_text))
+    visual = pinocchio_visual_model(robot.model, robot.urdf_text)
+    viz = MeshcatVisualizer(robot.model, None, visual)
     viz.initViewer(viewer=vis)
     viz.loadViewerModel(rootNodeName="scara")
+    _draw_floor(vis, _base_bottom(visual))
     # meshcat 0.3.2's camera helpers fail; set the nodes directly. The camera object sits in
     # a frame rotated from meshcat's z-up to three.js' y-up: (x, y, z) there is (x, z, -y).
     target = np.eye(4)
@@ -101,22 +124,93 @@ def _load_scene(vis: Any, robot: Robot) -> Any:
     return viz
 
 
+def _base_bottom(visual: Any) -> float:
+    """Lowest point [m] of the base's visuals (those fixed to the world) in the base frame; 0 if none.
+
+    ``visual`` is a ``pinocchio.GeometryModel``; each shape's local bounding box is placed by
+    its placement and the lowest of its corners taken.
+    """
+    lowest = 0.0
+    for geom in visual.geometryObjects:
+        if geom.parentJoint != 0:
+            continue
+        shape = geom.geometry
+        shape.computeLocalAABB()
+        box = np.array([shape.aabb_local.min_, shape.aabb_local.max_])
+        corners = np.array(np.meshgrid(*box.T, indexing="ij")).reshape(3, -1)
+        z = geom.placement.rotation[2] @ corners + geom.placement.translation[2]
+        lowest = min(lowest, float(z.min()))
+    return lowest
+
+
+def _draw_floor(vis: Any, z: float) -> None:
+    """Replace meshcat's grid by a floor grid under the base, at height ``z`` [m].
+
+    meshcat's own grid lies at z = 0 (the arm plane, mid-height of this arm) and spans 20 m:
+    its lines pass behind the camera, and renderers that drop a line crossing the near plane
+    (headless Chromium's SwiftShader) then draw only its far part, near the horizon. This grid
+    spans ±:data:`_FLOOR_HALF_SIZE` (the arm's reach and a margin) in cells of
+    :data:`_FLOOR_CELL`, each line cut into cell-long segments so that any one is small.
+    """
+    geometry = _meshcat().geometry
+    ticks = np.arange(-_FLOOR_HALF_SIZE, _FLOOR_HALF_SIZE + 1e-9, _FLOOR_CELL)
+    a, b = np.meshgrid(ticks, ticks[:-1], indexing="ij")  # a: the line's offset, b: a segment's start
+    a, b = a.ravel(), b.ravel()
+    starts = np.concatenate([np.stack([a, b]), np.stack([b, a])], axis=1)  # lines along y, then along x
+    ends = starts + np.concatenate(
+        [np.tile([[0.0], [_FLOOR_CELL]], a.size), np.tile([[_FLOOR_CELL], [0.0]], a.size)], axis=1
+    )
+    xy = np.stack([starts, ends], axis=2).reshape(2, -1)  # start, end, start, end, ...
+    vertices = np.vstack([xy, np.full(xy.shape[1], z)]).astype(np.float32)
+    vis["/Grid"].set_property("visible", False)
+    vis["floor"].set_object(
+        geometry.LineSegments(
+            geometry.PointsGeometry(vertices), geometry.LineBasicMaterial(color=_FLOOR_COLOR)
+        )
+    )
+
+
+def _rgb(color: int, n: int) -> Array:
+    """``(3, n)`` float32 vertex colours of 0xRRGGBB ``color``."""
+    rgb = np.array([(color >> 16) & 0xFF, (color >> 8) & 0xFF, color & 0xFF], dtype=np.float32) / 255.0
+    return np.repeat(rgb[:, None], n, axis=1)
+
+
 def _draw_paths(vis: Any, result: SimulationResult, robot: Robot) -> None:
-    """Draw the desired and actual end-effector paths as lines."""
+    """Draw the desired end-effector path as large dots and the actual one as a thin trail.
+
+    Where the paths coincide (as they do when tracking is good) the thin magenta trail runs
+    through the middle of the green dots, and both stay visible: a second line of another
+    colour would hide under the first.
+    """
     geometry = _meshcat().geometry
     n = result.t.shape[0]
     keep = np.unique(np.linspace(0, n - 1, min(n, _MAX_PATH_POINTS)).round().astype(int))
-    for name, q, color in (
-        ("desired", result.q_d, DESIRED_PATH_COLOR),
-        ("actual", result.q, ACTUAL_PATH_COLOR),
-    ):
-        points = closed_form.end_effector_position(q[keep], robot.params)
-        vis[f"paths/{name}"].set_object(
-            geometry.Line(
-                geometry.PointsGeometry(points.T.astype(np.float32)),
-                geometry.LineBasicMaterial(color=color, linewidth=2),
-            )
+    actual = closed_form.end_effector_position(result.q[keep], robot.params).T.astype(np.float32)
+    vis["paths/actual"].set_object(
+        geometry.Line(
+            geometry.PointsGeometry(actual),
+            geometry.LineBasicMaterial(color=ACTUAL_PATH_COLOR, linewidth=2),
         )
+    )
+    # WebGL draws lines 1 px wide whatever the linewidth: dense small dots thicken the trail
+    vis["paths/actual/trail"].set_object(
+        geometry.Points(
+            geometry.PointsGeometry(actual, color=_rgb(ACTUAL_PATH_COLOR, actual.shape[1])),
+            geometry.PointsMaterial(size=_TRAIL_SIZE),
+        )
+    )
+    path = closed_form.end_effector_position(result.q_d[keep], robot.params)
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    dots = np.flatnonzero(np.diff(np.floor(arc / _DOT_SPACING), prepend=-1.0) > 0)  # one per spacing
+    dots = np.union1d(dots, [len(path) - 1])  # and the end
+    desired = path[dots].T.astype(np.float32)
+    vis["paths/desired"].set_object(
+        geometry.Points(
+            geometry.PointsGeometry(desired, color=_rgb(DESIRED_PATH_COLOR, desired.shape[1])),
+            geometry.PointsMaterial(size=_DOT_SIZE),  # white: the vertex colours show
+        )
+    )
 
 
 def _animation(viz: Any, vis: Any, result: SimulationResult, fps: float) -> Any:
@@ -165,12 +259,19 @@ _PAGE = """<!DOCTYPE html>
 body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
 #scara-pin-legend {{ position: absolute; left: 8px; bottom: 8px; font: 13px sans-serif;
-  background: rgba(255, 255, 255, 0.8); padding: 4px 8px; border-radius: 4px; }}
+  background: rgba(255, 255, 255, 0.85); padding: 4px 8px; border-radius: 4px; }}
+#scara-pin-controls {{ display: flex; align-items: center; gap: 6px; margin-top: 4px; }}
+#scara-pin-play {{ font: 13px sans-serif; min-width: 5.5em; }}
+#scara-pin-scrub {{ width: 14em; }}
 </style>
 </head>
 <body>
 <div id="meshcat-pane"></div>
-<div id="scara-pin-legend">{legend}</div>
+<div id="scara-pin-legend">{legend}
+<div id="scara-pin-controls"><button id="scara-pin-play" type="button">pause</button>
+<input id="scara-pin-scrub" type="range" min="0" max="{duration}" step="0.01" value="0"
+ aria-label="time [s]"><span id="scara-pin-time">0.00 s</span></div>
+<div id="scara-pin-hint">space: play / pause; drag the slider to scrub</div></div>
 <script>{viewer_js}</script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
@@ -179,6 +280,36 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
   for (var i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
   viewer.handle_command_bytearray(bytes);
 }});
+(function () {{
+  var animator = viewer.animator, play = document.getElementById("scara-pin-play");
+  var scrub = document.getElementById("scara-pin-scrub"), clock = document.getElementById("scara-pin-time");
+  function show() {{
+    play.textContent = animator.playing ? "\u275a\u275a pause" : "\u25b6 play";
+    clock.textContent = animator.time.toFixed(2) + " s / {duration} s";
+  }}
+  function toggle() {{
+    if (animator.playing) animator.pause(); else animator.play();
+    show();
+  }}
+  play.addEventListener("click", toggle);
+  document.addEventListener("keydown", function (e) {{
+    var t = e.target, typing = t.tagName === "INPUT" && t.type !== "range";
+    // a focused button takes the space bar itself; text fields keep it for typing
+    if (e.code === "Space" && t.tagName !== "BUTTON" && !typing) {{ e.preventDefault(); toggle(); }}
+  }});
+  scrub.addEventListener("input", function () {{
+    var t = parseFloat(scrub.value);
+    if (animator.playing) animator.pause();
+    animator.seek(t);
+    animator.display_progress(t);
+    show();
+  }});
+  (function tick() {{
+    if (animator.playing) scrub.value = animator.time;
+    show();
+    requestAnimationFrame(tick);
+  }})();
+}})();
 </script>
 </body>
 </html>
@@ -211,13 +342,14 @@ def playback_html(
     viz.display(result.q[0])
     vis.set_animation(_animation(viz, vis, result, fps), play=True, repetitions=math.inf if loop else 1)
     legend = (
-        f'<span style="color:#{DESIRED_PATH_COLOR:06x}">&#9632; desired</span> '
-        f'<span style="color:#{ACTUAL_PATH_COLOR:06x}">&#9632; actual</span> end-effector path; '
+        f'<span style="color:#{DESIRED_PATH_COLOR:06x}">&#8226;&#8226;&#8226; desired</span> '
+        f'<span style="color:#{ACTUAL_PATH_COLOR:06x}">&#9472;&#9472; actual</span> end-effector path; '
         f"{result.duration:g} s, {result.t.shape[0]} samples, played at {fps:g} frames/s"
     )
     return _PAGE.format(
         title=html.escape(title),
         legend=legend,
+        duration=f"{result.duration:g}",
         viewer_js=viewer_js.read_text(encoding="utf-8").replace("</script", "<\\/script"),
         commands=json.dumps([base64.b64encode(c).decode("ascii") for c in window.commands]),
     )
@@ -233,9 +365,12 @@ def export_html(
 ) -> Path:
     """Write a self-contained HTML file that plays ``result`` in any browser, offline.
 
-    The page holds meshcat's viewer script and the recorded scene: the arm, the desired and
-    actual end-effector paths, and a meshcat animation of the whole run with its timeline
-    controls (Open Controls → Animations). It needs no server and no network. A 10 s run at
+    The page holds meshcat's viewer script and the recorded scene: the arm on meshcat's grid
+    (moved under the base), the desired (green dots) and actual (magenta line) end-effector
+    paths, and a meshcat animation of the whole run. A panel at the bottom left has a
+    play/pause button, a time slider to scrub and the current time (the space bar plays and
+    pauses too); meshcat's own controls stay under Open Controls → Animations. It needs no
+    server and no network. A 10 s run at
     1 kHz gives a file of about 1.2 MB at ``fps=30``, 0.85 MB of it meshcat's viewer.
 
     Parameters
@@ -378,7 +513,7 @@ class Viewer:
         self.q = q_checked
 
     def show_paths(self, result: SimulationResult) -> None:
-        """Draw the desired (green) and actual (magenta) end-effector paths of ``result``."""
+        """Draw the desired (green dots) and actual (magenta line) end-effector paths of ``result``."""
         result.check_joint_names(self.robot.joint_names)
         with self._server.talking():
             _draw_paths(self._vis, result, self.robot)
