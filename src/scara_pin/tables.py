@@ -118,7 +118,8 @@ def metric_table(m: TrackingMetrics, units: Sequence[JointUnits]) -> str:
 def comparison_table(runs: Sequence[TrackingMetrics], units: Sequence[JointUnits]) -> str:
     """Tabulate runs side by side, per joint, beside the published errors of the thesis and its references.
 
-    One row per run and joint (never a maximum across joints of different units) with a
+    One row per run and joint (never a maximum across joints of different units; runs of
+    several scenarios are labelled with theirs) with a
     ``≤ 0.012`` verdict against the thesis; the published rows carry no unit because the
     thesis gives none (:data:`THESIS_UNIT_NOTE` is printed under the table).
     """
@@ -131,11 +132,13 @@ def comparison_table(runs: Sequence[TrackingMetrics], units: Sequence[JointUnits
         f"{'controller / source':<46}{'joint':<8}{'max|e|':>11}{f'max|e| {ss}':>14}  {'unit':<9}"
         f"{'max|ė|':>11}  {'unit':<9}  ≤ {_THESIS_ERROR:g}?"
     ]
+    several = len({m.scenario for m in runs}) > 1
     for m in runs:
+        label = f"{m.controller}{f' on {m.scenario}' if several else ''} (this run)"
         for j, u in zip(m.joints, units, strict=True):
             verdict = "yes" if j.max_abs_position_error <= _THESIS_ERROR else "no"
             rows.append(
-                f"{m.controller + ' (this run)':<46}{j.name:<8}{j.max_abs_position_error:>11.3e}"
+                f"{label:<46}{j.name:<8}{j.max_abs_position_error:>11.3e}"
                 f"{j.steady_max_abs_position_error:>14.3e}  {u.position:<9}"
                 f"{j.max_abs_velocity_error:>11.3e}  {u.velocity:<9}  {verdict}"
             )
