@@ -58,6 +58,9 @@ FIGURES = {
 }
 """Figures (``image/png`` outputs) each notebook must display."""
 
+CONCLUDED = ("03_thesis_reproduction", "04_robustness")
+"""Notebooks whose every section ends with a computed conclusion (a printed f-string)."""
+
 CELL_TIMEOUT = 180
 """Seconds one cell may run before the test fails."""
 NOTEBOOK_BUDGET = 120.0
@@ -107,6 +110,37 @@ def test_first_cell_states_what_it_shows(path: Path) -> None:
     assert first.cell_type == "markdown"
     assert re.match(rf"# {path.stem[:2]} — \S", first.source), first.source[:80]
     assert "**What this notebook shows.**" in first.source
+
+
+def sections(nb: Any) -> list[list[Any]]:
+    """The cells of each ``## `` section (from its heading to the next)."""
+    out: list[list[Any]] = []
+    for cell in nb.cells:
+        if cell.cell_type == "markdown" and cell.source.startswith("## "):
+            out.append([])
+        if out:
+            out[-1].append(cell)
+    return out
+
+
+@pytest.mark.parametrize("name", CONCLUDED)
+def test_every_section_ends_with_a_computed_conclusion(name: str) -> None:
+    """The last code cell of each section prints 'Conclusion: ...' from an f-string (no fixed number)."""
+    found = sections(read(REPO / "notebooks" / f"{name}.ipynb"))
+    assert len(found) >= 3
+    for cells in found:
+        last = [c for c in cells if c.cell_type == "code"][-1]
+        calls = [
+            n
+            for n in ast.walk(ast.parse(code_of(last)))
+            if isinstance(n, ast.Call) and isinstance(n.func, ast.Name) and n.func.id == "print"
+        ]
+        texts = [ast.unparse(n.args[0]) for n in calls if n.args]
+        assert any(t.startswith("f'Conclusion: ") or t.startswith('f"Conclusion: ') for t in texts), cells[
+            0
+        ].source
+        fixed = re.findall(r"(?<![{\w.])\d+\.\d+e-?\d+|(?<![{\w.])0\.0\d+", " ".join(texts))
+        assert fixed == [], f"numbers written into the conclusion: {fixed}"
 
 
 def _is_submodule(module: str, name: str) -> bool:
@@ -186,5 +220,8 @@ def test_notebook_executes(path: Path, tmp_path: Path) -> None:
     assert not [o for o in outputs if o.output_type == "error"]
     figures = sum("image/png" in o.get("data", {}) for o in outputs)
     assert figures == FIGURES.get(path.stem, 0), f"{figures} figures displayed"
+    if path.stem in CONCLUDED:
+        said = [o.text for o in outputs if o.output_type == "stream" and o.text.startswith("Conclusion: ")]
+        assert len(said) == len(sections(nb)), said
     assert list(tmp_path.iterdir()) == [], "a notebook left files in its working directory"
     assert elapsed < NOTEBOOK_BUDGET, f"{path.name} took {elapsed:.0f} s"
