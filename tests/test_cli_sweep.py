@@ -141,6 +141,9 @@ def test_tune_prints_a_gain_set_that_a_sweep_spec_accepts(tmp_path: Path) -> Non
     assert res["rollouts"] == 27 and len(res["history"]) == 3
     assert res["after"]["cost"] <= res["before"]["cost"]
     assert res["plants"] == [{"payload": 1.0, "mass_error": 0.0}]
+    assert res["units"]["omega"] == "rad/s" and res["units"]["error_range"] == ["rad", "rad", "m"]
+    assert res["after"]["steady_max_abs_position_error_units"] == ["rad", "rad", "m"]
+    assert [j["units"]["position"] for j in res["after"]["metrics"][0]["joints"]] == ["rad", "rad", "m"]
     tuned = table.row(1)
     assert [tuned[g] for g in ("G1", "G3", "G5")] == res["gains"]["error"]
     after = max(j["max_abs_position_error"] for j in res["after"]["metrics"][0]["joints"])

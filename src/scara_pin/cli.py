@@ -215,9 +215,9 @@ def _header(args: argparse.Namespace, plant: Any) -> dict[str, Any]:
             "coulomb_friction": {"value": coulomb.tolist(), "unit": [u.effort for u in units]},
             "noise_std": {"value": args.noise, "unit": [u.position for u in units], "seed": args.seed},
         },
-        "nominal": "the controller's model has the nominal (unloaded, exact-mass) parameters",
-        "assumptions": "masses, friction, limits are assumed values (README: 'The thesis arm and the "
-        "assumed values'); the thesis gives only l1, l2, d3 and g0",
+        "nominal": "controller model: the nominal arm (no payload, exact masses)",
+        "assumptions": "assumed values: masses, friction, limits (README 'The thesis arm and the assumed "
+        "values'); the thesis gives only l1, l2, d3 and g0",
     }
 
 
@@ -240,7 +240,7 @@ def _header_text(h: dict[str, Any]) -> str:
         f"plant: payload {p['payload']['value']:g} kg on m3, link mass error {p['mass_error']['value']:+g} "
         f"(m1, m2 × {1 + p['mass_error']['value']:g}), sensor noise std {noise_text}\n"
         f"plant friction (arm side): viscous {vec(fv)}; dry {vec(fc)}\n"
-        f"{h['nominal']}; {h['assumptions']}"
+        f"{h['nominal']}\n{h['assumptions']}"
     )
 
 

@@ -97,12 +97,17 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _evaluation(ev: Any) -> dict[str, Any]:
+    from .tables import PRISMATIC, REVOLUTE, metrics_json
+
+    units = (REVOLUTE, REVOLUTE, PRISMATIC)  # the thesis arm (RRP), the only one tuned
+    steady = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
     return {
         "cost": ev.cost,
         "costs": ev.costs.tolist(),
-        "steady_max_abs_position_error": ev.steady_max_abs_position_error,
+        "steady_max_abs_position_error": steady.tolist(),  # per joint, worst plant
+        "steady_max_abs_position_error_units": list(_POSITION_UNITS),
         "within_limits": ev.within_limits,
-        "metrics": [m.to_dict() for m in ev.metrics],
+        "metrics": [metrics_json(m, units) for m in ev.metrics],
     }
 
 
@@ -139,6 +144,16 @@ def _tune(args: argparse.Namespace) -> int:
             **point,
             "before": _evaluation(res.before),
             "after": _evaluation(res.after),
+            "units": {
+                "payload": "kg",
+                "mass_error": "-",
+                "duration": "s",
+                "cost": "-",
+                "omega": "rad/s",
+                "zeta": "-",
+                "error_range": list(_POSITION_UNITS),
+                "gains": "G1-G6 scale errors in the joints' units to the universe [-]; G7-G9 the output",
+            },
         }
         print(json.dumps(out, indent=2))
         return 0
@@ -153,7 +168,7 @@ def _tune(args: argparse.Namespace) -> int:
     for label, ev in (("hand-set", res.before), ("tuned", res.after)):
         ratio = np.max([[j.max_abs_torque / j.effort_limit for j in m.joints] for m in ev.metrics], axis=0)
         err = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
-        errs = "  ".join(f"{e:.3e}" for e in err)
+        errs = "  ".join(f"{e:.3e}" if np.isfinite(e) else "n/a (< 1 s)" for e in err)
         print(f"{label:<10}{ev.cost:>10.4g}   {errs:<36}{np.round(ratio, 3).tolist()}")
     print(
         f"\nω [rad/s] {np.round(res.omega, 2).tolist()}, ζ {np.round(res.zeta, 3).tolist()}, "

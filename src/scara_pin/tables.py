@@ -25,6 +25,8 @@ if TYPE_CHECKING:
     from .validation import CrossCheckReport
 
 __all__ = [
+    "PRISMATIC",
+    "REVOLUTE",
     "THESIS_UNIT_NOTE",
     "JointUnits",
     "comparison_table",
@@ -59,7 +61,10 @@ class JointUnits:
 
 
 REVOLUTE = JointUnits("rad", "rad/s", "N·m")
+"""Units of a revolute joint."""
+
 PRISMATIC = JointUnits("m", "m/s", "N")
+"""Units of a prismatic joint."""
 
 
 def joint_units(robot: Robot) -> tuple[JointUnits, ...]:
