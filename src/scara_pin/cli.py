@@ -93,7 +93,7 @@ def _output(option: str, path: str, suffixes: Sequence[str], what: str) -> None:
         raise ParameterError(
             f"{option} {path}: {what} cannot be a '{p.suffix}' file; use one of {', '.join(suffixes)}"
         )
-    folder = p.parent if str(p.parent) else Path(".")
+    folder = p.parent  # Path("out.png").parent is Path(".")
     if p.is_dir():
         raise ParameterError(f"{option} {path}: is a folder; give a file name")
     if not folder.is_dir():
