@@ -1,0 +1,59 @@
+"""Tables and JSON objects of scara_pin.tables: units from the joint types, no cross-unit maxima."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from scara_pin import ParameterError, Robot, load_robot
+from scara_pin.metrics import REFERENCE_ERRORS, tracking_metrics
+from scara_pin.result import SimulationResult
+from scara_pin.tables import (
+    PRISMATIC,
+    REVOLUTE,
+    THESIS_UNIT_NOTE,
+    comparison_table,
+    joint_units,
+    metric_table,
+    metrics_json,
+)
+
+
+def test_units_follow_the_joint_types(robot: Robot) -> None:
+    assert joint_units(robot) == (REVOLUTE, REVOLUTE, PRISMATIC)
+    assert (PRISMATIC.position, PRISMATIC.velocity, PRISMATIC.effort) == ("m", "m/s", "N")
+
+
+def test_a_joint_without_one_unit_is_refused() -> None:
+    import pinocchio as pin
+
+    free = load_robot()
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelSpherical(), pin.SE3.Identity(), "ball")
+    free.model, free.joint_names = model, ("ball",)
+    with pytest.raises(ParameterError, match="'ball' is a Spherical joint"):
+        joint_units(free)
+
+
+def test_tables_put_each_joint_in_its_own_unit(short_result: SimulationResult, robot: Robot) -> None:
+    m = tracking_metrics(short_result)
+    units = joint_units(robot)
+    table = metric_table(m, units).splitlines()
+    for line, j, u in zip(table[1:], m.joints, units, strict=True):
+        cells = line.split()
+        assert cells[0] == j.name and float(cells[1]) == pytest.approx(j.max_abs_position_error, rel=1e-3)
+        assert [cells[4], cells[6], cells[-1]] == [u.position, u.velocity, u.effort]
+    cmp = comparison_table([m, m], units)
+    assert cmp.count(" (this run)") == 6 and THESIS_UNIT_NOTE in cmp
+    assert all(f"{name} (published)" in cmp for name in REFERENCE_ERRORS)
+    with pytest.raises(ParameterError, match="one JointUnits per joint"):
+        metric_table(m, units[:2])
+
+
+def test_json_gives_every_number_a_unit(short_result: SimulationResult, robot: Robot) -> None:
+    m = tracking_metrics(short_result)
+    out = json.loads(json.dumps(metrics_json(m, joint_units(robot))))
+    assert [j["units"]["effort"] for j in out["joints"]] == ["N·m", "N·m", "N"]
+    assert out["steady_max_abs_position_error_units"] == ["rad", "rad", "m"]
+    assert all(j["thesis_comparison"]["published_unit"] is None for j in out["joints"])
