@@ -90,8 +90,13 @@ def _sweep(args: argparse.Namespace) -> int:
     ):
         for j, unit in enumerate(_POSITION_UNITS, start=1):  # the thesis arm: revolute, revolute, prismatic
             v = table[f"{col}_{j}"]
-            worst = int(np.argmax(v))
-            print(f"{label:<22}{j:<7}{unit:<6}{np.median(v):>11.3e}{v[worst]:>11.3e}  {table['row'][worst]}")
+            if np.isnan(v).all():  # an empty window is undefined, not 0
+                print(f"{label:<22}{j:<7}{unit:<6} n/a: no rollout reaches t ≥ 1 s ({spec.duration:g} s)")
+                continue
+            worst = int(np.nanargmax(v))
+            print(
+                f"{label:<22}{j:<7}{unit:<6}{np.nanmedian(v):>11.3e}{v[worst]:>11.3e}  {table['row'][worst]}"
+            )
     print(f"saturated: {int(table['saturated'].sum())} rows; diverged: {int(table['diverged'].sum())} rows")
     return 0
 
