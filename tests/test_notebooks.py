@@ -225,3 +225,21 @@ def test_notebook_executes(path: Path, tmp_path: Path) -> None:
         assert len(said) == len(sections(nb)), said
     assert list(tmp_path.iterdir()) == [], "a notebook left files in its working directory"
     assert elapsed < NOTEBOOK_BUDGET, f"{path.name} took {elapsed:.0f} s"
+
+
+def test_the_notebooks_extra_installs_jupyterlab() -> None:
+    tomllib = importlib.import_module("tomllib") if sys.version_info >= (3, 11) else _require("tomli")
+    extras = tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))["project"][
+        "optional-dependencies"
+    ]
+    names = {re.split(r"[<>=\[;! ]", req, maxsplit=1)[0] for req in extras["notebooks"]}
+    assert {"jupyterlab", "ipykernel", "matplotlib"} <= names
+
+
+def test_the_noise_section_compares_the_steady_window() -> None:
+    """Notebook 04's noise section sets noisy runs beside noise-free ones over t ≥ STEADY_FROM."""
+    noise = next(
+        s for s in sections(read(REPO / "notebooks" / "04_robustness.ipynb")) if "noise" in s[0].source
+    )
+    code = "\n".join(code_of(c) for c in noise if c.cell_type == "code")
+    assert "STEADY_FROM" in code and "noise_std=" in code and "clean" in code
