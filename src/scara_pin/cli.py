@@ -155,10 +155,10 @@ def _plant(args: argparse.Namespace) -> tuple[Any, Any]:
     from .parameters import ScaraParameters
     from .robot import load_robot
 
-    nominal_params = ScaraParameters()
-    plant_params = nominal_params.with_payload(args.payload).with_mass_error(args.mass_error)
-    nominal = load_robot(params=nominal_params)
-    plant = nominal if plant_params == nominal_params else load_robot(params=plant_params)
+    params = ScaraParameters()
+    nominal = load_robot(params=params)
+    # the plant is always its own Robot: plant and controller never share a pinocchio.Data
+    plant = load_robot(params=params.with_payload(args.payload).with_mass_error(args.mass_error))
     return nominal, plant
 
 
