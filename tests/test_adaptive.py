@@ -19,7 +19,8 @@ from scara_pin.adaptive import (
 from scara_pin.batch import simulate_batch
 from scara_pin.control import CONTROLLERS, Controller, FuzzyComputedTorque, make_controller
 from scara_pin.fis_import import parse_fll
-from scara_pin.simulation import Integrator, simulate
+from scara_pin.simulation import simulate
+from scara_pin.stepping import Integrator
 from scara_pin.trajectory import ThesisTrajectory
 
 STEADY_BOUND = 1e-4  # acceptance: steady max |e| (t >= 1 s) per joint, payload doubled, masses 20 % off
