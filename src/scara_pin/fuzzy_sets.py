@@ -142,6 +142,7 @@ class Gaussian(_Term):
 
 
 MembershipFunction = Triangle | Trapezoid | Gaussian
+"""Any membership function of an input term: a :class:`Triangle`, :class:`Trapezoid` or :class:`Gaussian`."""
 
 
 def _family_row(t: MembershipFunction) -> tuple[float, ...]:

@@ -68,7 +68,9 @@ __all__ = [
 
 FloatArray = NDArray[np.float64]
 AndMethod = Literal["min", "product"]
+"""AND of a rule's two antecedent memberships: ``"min"`` (the thesis) or ``"product"``."""
 EvalPath = Literal["auto", "fast", "general"]
+"""Inference path of :meth:`TSKFis.evaluate`: ``"auto"`` (fast when available), ``"fast"``, ``"general"``."""
 _Kernel = Callable[[FloatArray, FloatArray, tuple[int, ...]], FloatArray]
 
 _POINTWISE = 4  # up to this many points, Python floats beat numpy's per-call cost (measured)
