@@ -28,7 +28,7 @@ from numpy.typing import NDArray
 from scara_pin import MissingDependencyError, ParameterError, Robot, StateError
 from scara_pin import closed_form as cf
 from scara_pin.batch import BatchMetrics, BatchResult
-from scara_pin.control import PID, FuzzyGains
+from scara_pin.control import PID, FuzzyComputedTorque, FuzzyGains
 from scara_pin.metrics import REFERENCE_ERRORS, tracking_metrics
 from scara_pin.plotting import (
     plot_comparison,
@@ -335,8 +335,46 @@ def _png_size(data: bytes) -> tuple[int, int]:
     return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
+CURVE_RADIUS = 2
+"""Pixels a curve may move between matplotlib releases (antialiasing): 3.10 vs 3.11 need 2."""
+CURVE_UNMATCHED = 0.02
+"""Largest share of curve pixels with no curve pixel of the other image within CURVE_RADIUS.
+
+Measured: matplotlib 3.10 vs 3.11 on the README figure 0.6 %; a 9 s run drawn instead of the
+10 s one 27 %.
+"""
+
+
+def _curve_pixels(png: bytes) -> NDArray[np.bool_]:
+    """Mask of the coloured pixels (the plotted curves; text, axes and grid are grey)."""
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(BytesIO(png)).convert("RGB"), dtype=np.int16)
+    return np.asarray(rgb.max(axis=2) - rgb.min(axis=2) > 60)
+
+
+def _unmatched(a: NDArray[np.bool_], b: NDArray[np.bool_]) -> float:
+    """Share of ``a``'s pixels farther than CURVE_RADIUS (Chebyshev) from every pixel of ``b``."""
+    r = CURVE_RADIUS
+    padded = np.pad(b, r)
+    near = np.zeros_like(b)
+    for dy in range(2 * r + 1):
+        for dx in range(2 * r + 1):
+            near |= padded[dy : dy + b.shape[0], dx : dx + b.shape[1]]
+    return float((a & ~near).sum() / max(int(a.sum()), 1))
+
+
+def _same_curves(png: bytes, other: bytes) -> bool:
+    a, b = _curve_pixels(png), _curve_pixels(other)
+    return a.shape == b.shape and a.sum() > 1000 and max(_unmatched(a, b), _unmatched(b, a)) <= CURVE_UNMATCHED
+
+
 def test_readme_figure_is_generated_by_the_script(tmp_path: Path) -> None:
-    """docs/thesis_tracking.png (embedded in README) is what scripts/make_readme_figure.py writes."""
+    """docs/thesis_tracking.png (embedded in README) shows what scripts/make_readme_figure.py draws.
+
+    Compared by content, not bytes: matplotlib releases encode and antialias the same figure
+    differently (3.10: 105 548 bytes, 3.11: 128 809), so the curves must coincide to 2 px.
+    """
     repo = Path(__file__).resolve().parents[1]
     committed = (repo / "docs" / "thesis_tracking.png").read_bytes()
     assert len(committed) < 300_000
@@ -344,4 +382,15 @@ def test_readme_figure_is_generated_by_the_script(tmp_path: Path) -> None:
     script = repo / "scripts" / "make_readme_figure.py"
     subprocess.run([sys.executable, str(script), str(out)], check=True, capture_output=True)
     assert _png_size(out.read_bytes()) == _png_size(committed) == (1040, 800)
-    assert abs(out.stat().st_size - len(committed)) < 0.05 * len(committed)
+    assert _same_curves(out.read_bytes(), committed)
+
+
+def test_the_figure_comparison_tells_another_run_apart(robot: Robot) -> None:
+    """A 9 s run drawn the same way is not the README figure (its curves are squeezed)."""
+    committed = (Path(__file__).resolve().parents[1] / "docs" / "thesis_tracking.png").read_bytes()
+    shorter = simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 9.0)
+    buffer = BytesIO()
+    plot_tracking(shorter).savefig(buffer, format="png", dpi=80)
+    assert _png_size(buffer.getvalue()) == (1040, 800)
+    assert not _same_curves(buffer.getvalue(), committed)
+    assert _same_curves(committed, committed)
