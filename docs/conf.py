@@ -17,7 +17,7 @@ import scara_pin  # noqa: E402
 
 project = "scara_pin"
 author = "scara_pin developers"
-copyright = "scara_pin developers"  # noqa: A001
+copyright = "scara_pin developers"
 release = scara_pin.__version__
 version = ".".join(release.split(".")[:2])
 

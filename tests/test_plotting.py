@@ -366,7 +366,9 @@ def _unmatched(a: NDArray[np.bool_], b: NDArray[np.bool_]) -> float:
 
 def _same_curves(png: bytes, other: bytes) -> bool:
     a, b = _curve_pixels(png), _curve_pixels(other)
-    return a.shape == b.shape and a.sum() > 1000 and max(_unmatched(a, b), _unmatched(b, a)) <= CURVE_UNMATCHED
+    if a.shape != b.shape or a.sum() < 1000:
+        return False
+    return max(_unmatched(a, b), _unmatched(b, a)) <= CURVE_UNMATCHED
 
 
 def test_readme_figure_is_generated_by_the_script(tmp_path: Path) -> None:

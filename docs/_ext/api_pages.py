@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
 
-from sphinx.pycode import ModuleAnalyzer
 from sphinx.errors import PycodeError
+from sphinx.pycode import ModuleAnalyzer
 
 PACKAGE = "scara_pin"
 
@@ -35,7 +35,7 @@ class ModuleEntry:
 
 
 def public_modules(package: str = PACKAGE) -> list[ModuleType]:
-    """The package and every module under it with no ``_``-prefixed part, in dotted order."""
+    """Return the package and every module under it with no ``_``-prefixed part, in dotted order."""
     root = importlib.import_module(package)
     modules = [root]
     for info in pkgutil.walk_packages(root.__path__, f"{package}."):
@@ -45,7 +45,7 @@ def public_modules(package: str = PACKAGE) -> list[ModuleType]:
 
 
 def exported(module: ModuleType) -> list[str]:
-    """The module's public names: its ``__all__``, without dunders (``__version__``)."""
+    """Return the module's public names: its ``__all__``, without dunders (``__version__``)."""
     names = getattr(module, "__all__", None)
     if names is None:
         names = [
@@ -106,7 +106,7 @@ def _relative(full: str, module: str) -> str:
 
 
 def module_page(entry: ModuleEntry) -> str:
-    """The reST of one module's page: its docstring, then the table of its names."""
+    """Return the reST of one module's page: its docstring, then the table of its names."""
     lines = [
         _title(f"``{entry.name}``"),
         f".. automodule:: {entry.name}\n   :no-members:\n",
@@ -124,7 +124,7 @@ def module_page(entry: ModuleEntry) -> str:
 
 
 def index_page(entries: list[ModuleEntry]) -> str:
-    """The reST of the API reference's index: one line per module with its summary."""
+    """Return the reST of the API reference's index: one line per module with its summary."""
     lines = [
         _title("API reference"),
         "Generated from the docstrings of every public module of ``scara_pin``; each name in a",

@@ -96,10 +96,12 @@ def python_entries(modules: Iterable[str]) -> Iterator[Entry]:
         page = f"library/{module_name.lower()}.html"
         yield module_name, "py:module", f"{page}#module-{module_name}"
         for name, obj in _public(module):
-            if inspect.ismodule(obj) or getattr(obj, "__module__", module_name) not in {module_name, None}:
-                # re-exported from elsewhere (e.g. os.path's names in os): not documented here
-                if not (module_name == "typing" or module_name.startswith("collections")):
-                    continue
+            foreign = inspect.ismodule(obj) or getattr(obj, "__module__", module_name) not in {
+                module_name,
+                None,
+            }
+            if foreign and not (module_name == "typing" or module_name.startswith("collections")):
+                continue  # re-exported from elsewhere (e.g. os.path's names in os): documented there
             full = f"{module_name}.{name}"
             yield full, _role(obj), f"{page}#{full}"
             if inspect.isclass(obj):
@@ -109,7 +111,7 @@ def python_entries(modules: Iterable[str]) -> Iterator[Entry]:
 
 
 def numpy_entries() -> Iterator[Entry]:
-    """The ``numpy`` namespace, ``numpy.typing`` and the random generator, at numpy.org."""
+    """List the ``numpy`` namespace, ``numpy.typing`` and the random generator, at numpy.org."""
     import numpy as np
     import numpy.random
     import numpy.typing
@@ -124,7 +126,8 @@ def numpy_entries() -> Iterator[Entry]:
     for name in numpy.typing.__all__:
         yield f"numpy.typing.{name}", "py:data", f"reference/typing.html#numpy.typing.{name}"
     yield "numpy.random.Generator", "py:class", "reference/random/generator.html#numpy.random.Generator"
-    yield "numpy.random.default_rng", "py:function", "reference/random/generator.html#numpy.random.default_rng"
+    rng = "numpy.random.default_rng"
+    yield rng, "py:function", f"reference/random/generator.html#{rng}"
     for name, obj in vars(numpy.random.Generator).items():
         if not name.startswith("_") and callable(obj):
             full = f"numpy.random.Generator.{name}"
@@ -143,7 +146,7 @@ def scipy_entries() -> Iterator[Entry]:
 
 
 def matplotlib_entries() -> Iterator[Entry]:
-    """The figure, axes and line classes and the pyplot functions, at matplotlib.org."""
+    """List the figure, axes and line classes and the pyplot functions, at matplotlib.org."""
     import matplotlib.pyplot as plt
 
     for full in ("matplotlib.figure.Figure", "matplotlib.axes.Axes", "matplotlib.lines.Line2D"):

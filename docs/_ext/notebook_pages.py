@@ -84,9 +84,8 @@ def prepare(notebooks: Path, target: Path, cache: Path, package_dir: Path, log: 
         source = nbformat.read(path, as_version=4)
         cached = cache / f"{path.stem}-{_key(path, package_dir)}.ipynb"
         from_tests = executed_dir / path.name if executed_dir else None
-        if from_tests is not None and from_tests.is_file() and _sources(nbformat.read(from_tests, 4)) == _sources(
-            source
-        ):
+        tested = from_tests is not None and from_tests.is_file()
+        if tested and _sources(nbformat.read(from_tests, 4)) == _sources(source):
             nb, how = nbformat.read(from_tests, as_version=4), f"executed by the tests ({from_tests})"
         elif cached.is_file():
             nb, how = nbformat.read(cached, as_version=4), "cached"
