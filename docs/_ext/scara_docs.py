@@ -7,7 +7,8 @@ At ``config-inited`` (before Sphinx looks for source files):
 - intersphinx inventories of the installed Python, NumPy, SciPy and matplotlib, written
   offline (:mod:`inventories`) and set as ``intersphinx_mapping``;
 - the executed notebooks under ``docs/notebooks/`` (:mod:`notebook_pages`);
-- a standalone playback page (``playback-thesis.html``) exported from a real closed-loop run.
+- README's main job run for real: its printed table, its figure and its playback page
+  (``thesis_tracking.html`` at the site's root).
 
 At ``source-read``: a line ``<!-- include-if-present: PATH -->`` in a page becomes a MyST
 ``{include}`` of ``PATH`` (relative to ``docs/``) when that file exists, and a note saying how
@@ -17,6 +18,9 @@ to generate it otherwise, so pages written by other engineers are included once 
 from __future__ import annotations
 
 import re
+import shutil
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -25,14 +29,26 @@ import inventories
 import notebook_pages
 from sphinx.application import Sphinx
 from sphinx.config import Config
+from sphinx.errors import ExtensionError
 from sphinx.util import logging
 
 LOG = logging.getLogger(__name__)
 DOCS = Path(__file__).resolve().parents[1]
 REPO = DOCS.parent
 INCLUDE = re.compile(r"^<!-- include-if-present: (?P<path>\S+)(?: (?P<how>.*?))? -->$", re.MULTILINE)
-PLAYBACK_DURATION = 4.0
-"""Seconds of the thesis run exported for the playback page (the first 4 s, start-up included)."""
+MAIN_JOB = (
+    "track",
+    "--scenario",
+    "thesis",
+    "--controller",
+    "fuzzy-ct",
+    "--compare",
+    "--plot",
+    "thesis_tracking.png",
+    "--html",
+    "thesis_tracking.html",
+)
+"""README's main job, the arguments after ``scara-pin``."""
 
 
 def _package_dir() -> Path:
@@ -41,20 +57,27 @@ def _package_dir() -> Path:
     return Path(scara_pin.__file__).resolve().parent
 
 
-def _write_playback(extra: Path) -> None:
-    import scara_pin
-    from scara_pin.control import FuzzyComputedTorque
-    from scara_pin.simulation import simulate
-    from scara_pin.trajectory import ThesisTrajectory
-    from scara_pin.visualization import export_html
+def run_main_job(directory: Path) -> None:
+    """Run README's main job (``scara-pin track ...``) in ``directory``; keep what it printed.
 
-    robot = scara_pin.load_robot()
-    result = simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), PLAYBACK_DURATION)
-    export_html(result, extra / "playback-thesis.html", fps=20.0, robot=robot)
+    Writes ``output.txt`` (stdout, then stderr), ``thesis_tracking.png`` and
+    ``thesis_tracking.html``. A failing run fails the build with its output.
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    run = subprocess.run(
+        [sys.executable, "-m", "scara_pin", *MAIN_JOB],
+        cwd=directory,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    if run.returncode != 0:
+        raise ExtensionError(f"scara-pin {' '.join(MAIN_JOB)} failed ({run.returncode}):\n{run.stderr}")
+    (directory / "output.txt").write_text(run.stdout + run.stderr, encoding="utf-8")
 
 
 def on_config_inited(app: Sphinx, config: Config) -> None:
-    """Generate the API pages, inventories, notebooks and playback page; check docstrings."""
+    """Generate the API pages, inventories, notebooks and the main job's output; check docstrings."""
     generated = DOCS / "_generated"  # not tracked; outside any output directory
     entries = api_pages.write_api_pages(DOCS / "api")
     missing = api_pages.undocumented(entries)
@@ -69,9 +92,10 @@ def on_config_inited(app: Sphinx, config: Config) -> None:
     notebook_pages.prepare(
         REPO / "notebooks", DOCS / "notebooks", generated / "notebook-cache", _package_dir(), LOG
     )
-    extra = generated / "extra"
+    run_main_job(generated / "main-job")
+    extra = generated / "extra"  # copied to the site's root as they are
     extra.mkdir(parents=True, exist_ok=True)
-    _write_playback(extra)
+    shutil.copyfile(generated / "main-job" / "thesis_tracking.html", extra / "thesis_tracking.html")
     config.html_extra_path = [*config.html_extra_path, str(extra)]
 
 
