@@ -188,3 +188,5 @@ def test_notebook_executes(path: Path, tmp_path: Path) -> None:
     assert figures == FIGURES.get(path.stem, 0), f"{figures} figures displayed"
     assert list(tmp_path.iterdir()) == [], "a notebook left files in its working directory"
     assert elapsed < NOTEBOOK_BUDGET, f"{path.name} took {elapsed:.0f} s"
+    if os.environ.get("SCARA_PIN_EXECUTED_NOTEBOOKS"):  # the docs build renders these outputs
+        nbformat.write(nb, Path(os.environ["SCARA_PIN_EXECUTED_NOTEBOOKS"]) / path.name)
