@@ -35,8 +35,6 @@ extensions = [
 exclude_patterns = [
     "_build",
     "_generated",
-    "errata.md",  # included by guide/closed-form-and-errata.md
-    "reproduction.md",  # included by guide/reproduction.md when present
     "**.ipynb_checkpoints",
 ]
 templates_path = ["_templates"]

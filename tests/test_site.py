@@ -11,9 +11,9 @@ Then:
 - the check that fails the build on a public name without a docstring finds them;
 - every internal link and anchor of every page resolves, with no network (a parser walk of
   the built HTML), and no page loads anything from the network;
-- the index, an API page and the playback page open in Debian's headless Chromium with no
+- the index, an API page, the playback page and a page of maths open in Debian's headless Chromium with no
   console error and no request that leaves ``file://``; the playback page's meshcat
-  animation runs.
+  animation runs, and MathJax typesets the maths.
 """
 
 from __future__ import annotations
@@ -208,6 +208,7 @@ PAGES = {
     "index": "index.html",
     "api": "api/generated/scara_pin.robot.Robot.html",
     "playback": "guide/playback.html",
+    "maths": "guide/tsk-engine.html",
 }
 
 
@@ -220,6 +221,8 @@ def test_page_opens_offline_without_errors(tab: Tab, site: Path, page: str) -> N
     if page == "playback":
         frame = next(f for f in opened.frames if f.url.endswith("/thesis_tracking.html"))
         frame.wait_for_function("() => viewer.animator.actions.length > 0")
+    if page == "maths":  # MathJax, served from _static, typesets the TSK output equation
+        opened.wait_for_selector("mjx-container", timeout=20_000)
     if page == "api":
         assert opened.locator("dt.sig#scara_pin\\.robot\\.Robot").count() == 1
     opened.wait_for_timeout(500)  # late console errors of deferred scripts
