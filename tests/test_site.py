@@ -93,13 +93,17 @@ def _pages(site: Path) -> list[Path]:
     return sorted(p for p in site.rglob("*.html") if "_static" not in p.parts and ".doctrees" not in p.parts)
 
 
-def _api_pages() -> Any:
-    """The site's API-page generator, ``docs/_ext/api_pages.py``."""
+def _extension(name: str) -> Any:
+    """A module of the site's extension, ``docs/_ext/<name>.py``."""
     sys.path.insert(0, str(REPO / "docs" / "_ext"))
     try:
-        return importlib.import_module("api_pages")
+        return importlib.import_module(name)
     finally:
         sys.path.remove(str(REPO / "docs" / "_ext"))
+
+
+def _api_pages() -> Any:
+    return _extension("api_pages")
 
 
 def public_names() -> Iterator[str]:
@@ -202,6 +206,28 @@ def test_the_docstring_check_names_undocumented_public_names(tmp_path: Path) -> 
         "undocumented_pkg.bare",
         "undocumented_pkg.CONSTANT (add a docstring below the assignment)",
     ]
+
+
+def test_absolute_value_bars_in_docstrings_render() -> None:
+    _require_sphinx()
+    escape = _extension("scara_docs").escape_bars
+    assert escape("outside [|l1 - l2|, l1 + l2]") == r"outside [\|l1 - l2\|, l1 + l2]"
+    assert escape("max ``|e|`` and :math:`|x|`") == "max ``|e|`` and :math:`|x|`"
+    assert escape("| a line block") == "| a line block"
+
+
+def test_report_pages_are_placed_or_announced() -> None:
+    _require_sphinx()
+    docs = _extension("scara_docs")
+    source = ["<!-- toctree-if-present: errata.md run it -->\n<!-- toctree-if-present: nothing.md run x -->"]
+    docs.on_source_read(None, "guide/x", source)
+    assert "```{toctree}\n:maxdepth: 1\n\n/errata\n```" in source[0]
+    assert "`docs/nothing.md` is not in this tree yet: run x." in source[0]
+    assert "errata.md" not in docs.reports()  # placed by the guide, not listed again
+    assert set(docs.reports()) == {p.name for p in (REPO / "docs").glob("*.md")} - docs.SITE_PAGES - {
+        "errata.md",
+        "reproduction.md",
+    }
 
 
 PAGES = {

@@ -41,6 +41,8 @@ LOG = logging.getLogger(__name__)
 DOCS = Path(__file__).resolve().parents[1]
 REPO = DOCS.parent
 PRESENT = re.compile(r"^<!-- toctree-if-present: (?P<path>\S+)(?: (?P<how>.*?))? -->$", re.MULTILINE)
+BACKTICKS = re.compile(r"((?::[\w:.+-]+:)?``.*?``|(?::[\w:.+-]+:)?`[^`]*`_{0,2})")
+"""Inline literals, roles and interpreted text: kept as written by :func:`escape_bars`."""
 REPORTS = re.compile(r"^<!-- reports -->$", re.MULTILINE)
 SITE_PAGES = {"index.md", "getting-started.md", "notebooks.md"}
 """The top-level pages of the site itself; any other ``docs/*.md`` is a report page."""
@@ -140,8 +142,27 @@ def on_source_read(app: Sphinx, docname: str, source: list[str]) -> None:
     source[0] = REPORTS.sub(listing, PRESENT.sub(present, source[0]))
 
 
+def escape_bars(text: str) -> str:
+    """Escape ``|`` outside backtick spans: ``max |e|`` means an absolute value here.
+
+    reST reads ``|name|`` as a substitution reference, and this project defines none, so in
+    docstrings every bar outside ````literals````, ```roles``` and tables is a plain bar.
+    Lines that start with ``|`` or ``+`` (line blocks, grid tables) are left as they are.
+    """
+    if text.lstrip().startswith(("|", "+")):
+        return text
+    parts = BACKTICKS.split(text)  # odd indices: the backtick spans
+    return "".join(part if i % 2 else part.replace("|", r"\|") for i, part in enumerate(parts))
+
+
+def on_docstring(app: Sphinx, what: str, name: str, obj: object, options: object, lines: list[str]) -> None:
+    """Make absolute values such as ``|l1 - l2|`` render (see :func:`escape_bars`)."""
+    lines[:] = [escape_bars(line) for line in lines]
+
+
 def setup(app: Sphinx) -> dict[str, Any]:
     """Register the handlers; runs before intersphinx normalises its mapping."""
     app.connect("config-inited", on_config_inited, priority=400)
     app.connect("source-read", on_source_read)
+    app.connect("autodoc-process-docstring", on_docstring, priority=600)  # after napoleon (500)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}

@@ -357,7 +357,7 @@ def inverse_kinematics(position: ArrayLike, params: ScaraParameters, *, printed:
     Raises
     ------
     WorkspaceError
-        If a target is out of reach: √(x² + y²) outside [``|l1 - l2|``, l1 + l2], or
+        If a target is out of reach: √(x² + y²) outside [|l1 - l2|, l1 + l2], or
         z - d3_offset outside the prismatic joint's limits (thesis §2.2, step 8).
     """
     pos = as_joint_array(position, "position")

@@ -10,7 +10,7 @@ slip was found, and its size at a stated state. ``kind`` says how the record is 
   ``found_by`` (the final equations do not inherit it);
 - ``"notation"``: a typographic slip with no numeric content.
 
-``error`` is the largest ``|printed - corrected|`` over ``checks`` at :data:`EVIDENCE_Q`,
+``error`` is the largest |printed - corrected| over ``checks`` at :data:`EVIDENCE_Q`,
 :data:`EVIDENCE_V` with :data:`scara_pin.parameters.GENERIC_PARAMETERS` (the IK entries are
 positions reached by the printed solution, in metres). ``hidden_when`` lists parameter
 equalities under which the slip vanishes numerically, e.g. the thesis's l1 = l2.

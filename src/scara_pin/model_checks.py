@@ -6,7 +6,7 @@ Each check compares two routes that do not share code:
   (M e_j = RNEA(q, 0, e_j) - RNEA(q, 0, 0));
 - ``mass_matrix_asymmetry``: asymmetry of the RNEA-built M (symmetric in exact arithmetic);
 - ``mass_matrix_min_eigenvalue``: smallest eigenvalue of M, relative to the largest (> 0);
-- ``aba_rnea_identity``: ``|ABA(q, q̇, RNEA(q, q̇, q̈)) - q̈|``;
+- ``aba_rnea_identity``: |ABA(q, q̇, RNEA(q, q̇, q̈)) - q̈|;
 - ``energy_balance``: dE/dt from central differences of E = T + V along (q̇, q̈) against the
   power q̇ᵀτ, the energy balance of an unforced-by-friction rigid system;
 - ``yourdfpy_fk``: every link frame from yourdfpy against Pinocchio's frame of that link.

@@ -340,7 +340,7 @@ def plot_comparison(results: Mapping[str, SimulationResult] | Sequence[Simulatio
     Reproduces the comparison of thesis ch. 4 (errors of Fig. 4.5, 4.7, 4.9): the thesis
     TSK's 0.012, ref. [1]'s 0.1 and ref. [4]'s 0.2, drawn as lines on the max-error row
     (read as [rad] for joints 1-2 and [m] for joint 3, see :mod:`scara_pin.metrics`). Rows:
-    max ``|e|`` and RMS e over the whole run; columns: joints; one bar per run, log scale.
+    max |e| and RMS e over the whole run; columns: joints; one bar per run, log scale.
     ``results`` is a mapping label -> result, or a sequence labelled by controller and
     scenario.
     """
