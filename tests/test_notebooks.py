@@ -248,3 +248,5 @@ def test_the_noise_section_compares_the_steady_window() -> None:
     )
     code = "\n".join(code_of(c) for c in noise if c.cell_type == "code")
     assert "STEADY_FROM" in code and "noise_std=" in code and "clean" in code
+    if os.environ.get("SCARA_PIN_EXECUTED_NOTEBOOKS"):  # the docs build renders these outputs
+        nbformat.write(nb, Path(os.environ["SCARA_PIN_EXECUTED_NOTEBOOKS"]) / path.name)
