@@ -230,6 +230,8 @@ def test_notebook_executes(path: Path, tmp_path: Path) -> None:
         assert len(said) == len(sections(nb)), said
     assert list(tmp_path.iterdir()) == [], "a notebook left files in its working directory"
     assert elapsed < NOTEBOOK_BUDGET, f"{path.name} took {elapsed:.0f} s"
+    if os.environ.get("SCARA_PIN_EXECUTED_NOTEBOOKS"):  # the docs build renders these outputs
+        nbformat.write(nb, Path(os.environ["SCARA_PIN_EXECUTED_NOTEBOOKS"]) / path.name)
 
 
 def test_the_notebooks_extra_installs_jupyterlab() -> None:
@@ -248,5 +250,3 @@ def test_the_noise_section_compares_the_steady_window() -> None:
     )
     code = "\n".join(code_of(c) for c in noise if c.cell_type == "code")
     assert "STEADY_FROM" in code and "noise_std=" in code and "clean" in code
-    if os.environ.get("SCARA_PIN_EXECUTED_NOTEBOOKS"):  # the docs build renders these outputs
-        nbformat.write(nb, Path(os.environ["SCARA_PIN_EXECUTED_NOTEBOOKS"]) / path.name)

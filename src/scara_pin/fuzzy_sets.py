@@ -201,7 +201,8 @@ class Bell(_Term):
 
 
 MembershipFunction = Triangle | Trapezoid | Gaussian | Gaussian2 | Bell
-"""Any membership function of an input term: a :class:`Triangle`, :class:`Trapezoid`, :class:`Gaussian`, :class:`Gaussian2` or :class:`Bell`."""
+"""Any membership function of an input term: a :class:`Triangle`, :class:`Trapezoid`,
+:class:`Gaussian`, :class:`Gaussian2` or :class:`Bell`."""
 _SMOOTH = (Gaussian, Gaussian2, Bell)  # no breakpoints; evaluated by their own families
 _KINDS = {Gaussian: "gaussian", Gaussian2: "gaussian2", Bell: "bell"}
 
