@@ -44,4 +44,5 @@ def test_default_engine_agrees_with_the_reference(robot: Robot, name: str) -> No
     assert len(checks) == 6
     bad = [c for c in checks if not c.converged]
     assert not bad, bad
-    assert ref.joints[1].steady_max_abs_position_error > 1e-4  # the stick-slip floor is really there
+    if name == "fuzzy-ct":  # the stick-slip floor of the thesis loop is really there
+        assert ref.joints[1].steady_max_abs_position_error > 1e-4

@@ -41,13 +41,15 @@ pool call costs more than a few plain ``pinocchio.aba`` calls)."""
 class _Group:
     """Identical plants advanced by one parallel call (rows of the batch)."""
 
-    def __init__(self, robot: Robot, rows: Rows, threads: ThreadChoice) -> None:
+    def __init__(self, robot: Robot, rows: Rows, max_threads: int) -> None:
         self.robot = robot
         self.rows = rows
         self.contiguous = bool(rows.size and np.all(np.diff(rows) == 1))
         self.index: slice | Rows = slice(int(rows[0]), int(rows[-1]) + 1) if self.contiguous else rows
-        self.threads = threads
-        self.pool = pin.ModelPool(robot.model, max(threads.candidates))
+        # one measured thread count for the whole group, another for its subsets (events):
+        # their costs per sample differ, and must not be mixed
+        self.threads, self.subset_threads = ThreadChoice(max_threads), ThreadChoice(max_threads)
+        self.pool = pin.ModelPool(robot.model, max(self.threads.candidates))
         self.out = np.empty((rows.size, robot.model.nv))
 
 
@@ -83,7 +85,7 @@ class Plant:
         limits = [r.position_limits for r in self.robots]
         self.position_lower = np.stack([lo for lo, _ in limits])
         self.position_upper = np.stack([hi for _, hi in limits])
-        self.threads = ThreadChoice(max_threads or min(r.threads for r in self.robots))
+        threads = max_threads or min(r.threads for r in self.robots)
         by_params: dict[Any, list[int]] = {}
         for i, r in enumerate(self.robots):
             by_params.setdefault(r.params, []).append(i)
@@ -93,10 +95,11 @@ class Plant:
             if len(rows) < MIN_PARALLEL:
                 self._singles += rows
             else:
-                self._groups.append(
-                    _Group(self.robots[rows[0]], np.asarray(rows, dtype=np.intp), self.threads)
-                )
+                self._groups.append(_Group(self.robots[rows[0]], np.asarray(rows, dtype=np.intp), threads))
         self._single_robot = self.robots[0] if self.batch == 1 else None
+        self._group_of = np.full(self.batch, -1, dtype=np.intp)
+        for gi, g in enumerate(self._groups):
+            self._group_of[g.rows] = gi
 
     def free_acceleration(self, tau_dry: Array) -> Callable[[Array, Array], Array]:
         """Return f(q, q̇) = ABA(q, q̇, tau_dry - F_v q̇) of every row (no joint stuck).
@@ -122,9 +125,19 @@ class Plant:
             r = self._single_robot
             return cast(Array, pin.aba(r.model, r.data, q[0], v[0], tau[0], WORLD)[None])
         out = np.empty_like(q)
-        if rows is not None:
-            for k, i in enumerate(rows.tolist()):
-                r = self.robots[i]
+        if rows is not None:  # a subset: groups of it still share one parallel call
+            single = np.ones(rows.size, dtype=bool)
+            gid = self._group_of[rows]
+            for gi in np.unique(gid[gid >= 0]).tolist():
+                sel = np.flatnonzero(gid == gi)
+                if sel.size >= MIN_PARALLEL:
+                    g = self._groups[gi]
+                    arrays = [np.ascontiguousarray(x[sel]) for x in (q, v, tau)]
+                    buf = np.empty((sel.size, self.nv))
+                    out[sel] = parallel_dynamics(pin.abaInParallel, g.pool, g.subset_threads, arrays, buf)
+                    single[sel] = False
+            for k in np.flatnonzero(single).tolist():
+                r = self.robots[int(rows[k])]
                 out[k] = pin.aba(r.model, r.data, q[k], v[k], tau[k], WORLD)
             return out
         for i in self._singles:
@@ -134,11 +147,6 @@ class Plant:
             arrays = [x[g.index] for x in (q, v, tau)]
             out[g.index] = parallel_dynamics(pin.abaInParallel, g.pool, g.threads, arrays, g.out)
         return out
-
-    def _minv(self, i: int, q: Array) -> Array:
-        r = self.robots[i]
-        Mi = np.array(pin.computeMinverse(r.model, r.data, q))
-        return cast(Array, np.triu(Mi) + np.triu(Mi, 1).T)
 
     def dry_adjusted(self, tau: Array, direction: Array, rows: Rows | None = None) -> Array:
         """τ - F_c s: the applied efforts less the dry friction of the slip directions s.
@@ -176,18 +184,33 @@ class Plant:
             Holding forces φ_j of stuck joints [N·m, N] (0 elsewhere); None without stuck joints.
         """
         viscous = self.viscous if rows is None else self.viscous[rows]
-        a = self.aba(q, v, tau_dry - viscous * v, rows)
+        tau_net = tau_dry - viscous * v
+        a = self.aba(q, v, tau_net, rows)
         if stuck is None:
             return a, None
         hold = np.zeros_like(a)
-        for k in np.flatnonzero(stuck.any(axis=1)).tolist():
-            i = k if rows is None else int(rows[k])
-            S = stuck[k]
-            Minv = self._minv(i, q[k])
-            phi = np.linalg.solve(Minv[np.ix_(S, S)], a[k, S])
-            a[k] -= Minv[:, S] @ phi
-            a[k, S] = 0.0
-            hold[k, S] = phi
+        R = np.flatnonzero(stuck.any(axis=1))
+        if R.size == 0:
+            return a, hold
+        # Columns of M⁻¹ for the stuck joints, from ABA itself (linear in τ): one batched call
+        # per joint, M⁻¹ e_j = ABA(q, q̇, τ + e_j) - ABA(q, q̇, τ), with e_j = 1 N·m or N
+        qR, vR, tR, aR = q[R], v[R], tau_net[R], a[R]
+        sub_rows = R if rows is None else rows[R]
+        cols: dict[int, Array] = {}
+        for j in np.flatnonzero(stuck[R].any(axis=0)).tolist():
+            pushed = tR.copy()
+            pushed[:, j] += 1.0
+            cols[j] = self.aba(qR, vR, pushed, sub_rows) - aR
+        patterns, which = np.unique(stuck[R], axis=0, return_inverse=True)
+        for p, pattern in enumerate(patterns):
+            K = np.flatnonzero(which.reshape(-1) == p)
+            S = np.flatnonzero(pattern).tolist()
+            M_SS = np.stack([np.stack([cols[b][K, a_] for b in S], axis=-1) for a_ in S], axis=1)
+            phi = np.linalg.solve(M_SS, aR[K][:, S, None])[..., 0]
+            corrected = aR[K] - sum(cols[b][K] * phi[:, [m]] for m, b in enumerate(S))
+            corrected[:, S] = 0.0
+            a[R[K]] = corrected
+            hold[R[K][:, None], S] = phi
         return a, hold
 
     def settle(

@@ -34,6 +34,13 @@ WORLD = pin.Convention.WORLD
 batch give bit-identical accelerations (the default LOCAL convention differs in the last bits)."""
 
 
+WARM_UP = 3
+"""Calls per candidate thread count before the first choice."""
+
+SWITCH_GAIN = 0.8
+"""A thread count replaces the current one when it costs less than this fraction of it."""
+
+
 class ThreadChoice:
     """Thread count of one ``abaInParallel`` call site, chosen by measuring, not by guessing.
 
@@ -51,7 +58,7 @@ class ThreadChoice:
         Calls between two re-measurements of the candidates.
     """
 
-    def __init__(self, max_threads: int | None = None, explore: int = 64) -> None:
+    def __init__(self, max_threads: int | None = None, explore: int = 256) -> None:
         top = max(1, min(max_threads or os.cpu_count() or 1, 8))
         self.candidates = sorted({1, top})
         self.explore = explore
@@ -63,7 +70,7 @@ class ThreadChoice:
         """Thread count for the next call."""
         k = self._calls
         self._calls += 1
-        if k < 2 * len(self.candidates):  # warm-up: measure each candidate twice
+        if k < WARM_UP * len(self.candidates):  # warm-up: each candidate in turn
             return self.candidates[k % len(self.candidates)]
         if k % self.explore == 0:
             others = [c for c in self.candidates if c != self.current]
@@ -73,10 +80,18 @@ class ThreadChoice:
     def record(self, threads: int, seconds: float, samples: int) -> None:
         """Record the duration of a call with ``threads`` threads over ``samples`` samples."""
         per = seconds / max(samples, 1)
-        old = self._cost[threads]
-        self._cost[threads] = per if old == 0.0 else 0.7 * old + 0.3 * per
+        if self._calls <= WARM_UP * len(self.candidates):  # the fastest warm-up call (the first is cold)
+            old = self._cost[threads]
+            self._cost[threads] = per if old == 0.0 else min(old, per)
+            if self._calls < WARM_UP * len(self.candidates):
+                return
+        else:
+            self._cost[threads] = 0.7 * self._cost[threads] + 0.3 * per
         measured = {c: s for c, s in self._cost.items() if s > 0.0}
-        self.current = min(measured, key=measured.__getitem__)
+        best = min(measured, key=measured.__getitem__)
+        # switch only for a clear gain (a busy machine costs 2 threads 5x-70x, noise a few %)
+        if best != self.current and measured[best] < SWITCH_GAIN * measured.get(self.current, np.inf):
+            self.current = best
 
 
 def parallel_dynamics(fn: Any, pool: Any, threads: ThreadChoice, arrays: list[Array], out: Array) -> Array:

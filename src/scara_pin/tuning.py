@@ -1,7 +1,10 @@
 """Automatic tuning of the nine gains G1-G9 of the thesis loop.
 
-The thesis sets G1-G9 by hand and closes (ch. 5) with "tuning of the fuzzy controller using
-adaptive techniques is recommended"; :func:`tune_gains` does it with a global optimiser.
+The thesis prints no values of G1-G9 and does not say how they were chosen (the hand-set gains
+of this package, :meth:`~scara_pin.control.FuzzyGains.from_bandwidth`, are an assumption); its
+ch. 5 recommends "the tuning of fuzzy controller using adaptive techniques to improve the
+performance".
+:func:`tune_gains` tunes them with a global optimiser.
 
 Search space
     Per joint j the bandwidth ω_j [rad/s], damping ratio ζ_j [-] and error range e_j [rad,
