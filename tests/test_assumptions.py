@@ -65,12 +65,16 @@ def test_track_json_carries_the_assumptions(capsys: pytest.CaptureFixture[str]) 
 
 
 def test_track_table_header_names_the_assumptions(capsys: pytest.CaptureFixture[str]) -> None:
+    def assumptions_line() -> str:  # in the run header, before the tables
+        lines = capsys.readouterr().out.splitlines()
+        header = lines[: lines.index("")]
+        return next(line for line in header if line.startswith("assumed, not given by the thesis:"))
+
     assert main(["track", "--duration", "1", "--reading", "velocity"]) == 0
-    first = capsys.readouterr().out.splitlines()[0]
-    assert first.startswith("assumed, not given by the thesis:") and "0.5 sin(1 t) rad" in first
+    assert "0.5 sin(1 t) rad" in assumptions_line()
     assert main(["track", "--duration", "1", "--scenario", "p2p"]) == 0
-    first = capsys.readouterr().out.splitlines()[0]
-    assert "the p2p scenario's values; 1 s" in first and "sin" not in first
+    line = assumptions_line()
+    assert "the p2p scenario's values; 1 s" in line and "sin" not in line
 
 
 LABELS = re.compile(
