@@ -9,6 +9,7 @@ import pytest
 
 from scara_pin import ScaraParameters
 from scara_pin.cli import main
+from scara_pin.control import CONTROLLERS
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -143,7 +144,7 @@ def test_track_tables_carry_the_units_of_each_joint_type(capsys: pytest.CaptureF
         metric = [r for r in rows if r and r[0] == name]
         assert len(metric) == 1 and {u.position, u.velocity, u.effort} <= set(metric[0])
         compared = [r for r in rows if name in r and "run)" in r]
-        assert len(compared) == 4  # one per controller
+        assert len(compared) == len(CONTROLLERS)  # one per controller
         for r in compared:
             assert r[r.index(name) + 3] == u.position and r[r.index(name) + 5] == u.velocity
             assert r[-1] in ("yes", "no")
@@ -200,7 +201,7 @@ def test_bad_plot_suffix_fails_before_the_run(tmp_path: Path) -> None:
         ("--html", "run.txt", "'.txt'"),
         ("--save", "run.csv", "'.csv'"),
         ("--plot", "missing/run.png", "does not exist"),
-        ("--html", "folder.html", "is a folder"),
+        ("--html", "folder.html", "is a directory"),
     ],
 )
 def test_outputs_are_checked_before_the_run(

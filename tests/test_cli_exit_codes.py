@@ -44,9 +44,12 @@ def test_internal_error_is_one_line_and_exit_3(
 def test_bad_input_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["play", str(tmp_path / "missing.npz"), "--html", str(tmp_path / "x.html")]) == 2
     assert main(["validate", "--urdf", str(tmp_path)]) == 2  # a directory
-    assert main(["validate", "--samples", "0"]) == 2
+    with pytest.raises(SystemExit) as bad_line:  # an option out of range: argparse, exit 2
+        main(["validate", "--samples", "0"])
+    assert bad_line.value.code == 2
     err = capsys.readouterr().err
-    assert "Traceback" not in err and err.count("scara-pin: error:") == 3
+    assert "Traceback" not in err and err.count("scara-pin: error:") == 2
+    assert "scara-pin validate: error: argument --samples: 0 is out of range: --samples must be >= 1" in err
     with pytest.raises(SystemExit) as info:
         main(["track", "--controller", "nope"])
     assert info.value.code == 2

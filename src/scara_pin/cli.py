@@ -108,13 +108,13 @@ def _integer(what: str, low: int, high: int | None = None) -> Callable[[str], in
 def _output(option: str, path: str, suffixes: Sequence[str], what: str) -> None:
     """Fail before a run when ``path`` cannot be written: wrong suffix, no such or unwritable folder."""
     p = Path(path)
+    if p.is_dir():
+        raise ParameterError(f"{option} {path}: is a directory; give a file name")
     if p.suffix.lower() not in suffixes:
         raise ParameterError(
             f"{option} {path}: {what} cannot be a '{p.suffix}' file; use one of {', '.join(suffixes)}"
         )
     folder = p.parent  # Path("out.png").parent is Path(".")
-    if p.is_dir():
-        raise ParameterError(f"{option} {path}: is a folder; give a file name")
     if not folder.is_dir():
         raise ParameterError(f"{option} {path}: folder '{folder}' does not exist; create it first")
     if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):

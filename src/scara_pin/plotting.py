@@ -69,10 +69,13 @@ CONTROLLER_COLORS: dict[str, str] = {
     "fuzzy-pd": "tab:orange",
     "pid": "tab:green",
     "ct-pd": "tab:purple",
+    "fuzzy-ct-i": "tab:olive",
+    "fuzzy-pd-i": "tab:brown",
+    "fuzzy-ct-adaptive": "tab:cyan",
 }
 """Colour of each built-in controller in every comparison and distribution figure."""
 
-_OTHER_COLORS = ("tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
+_OTHER_COLORS = ("tab:pink", "tab:gray", "gold", "navy", "teal")
 
 
 def controller_color(name: str) -> str:
