@@ -32,6 +32,7 @@ __all__ = ["DEFAULT_DT", "DEFAULT_INTEGRATOR", "BatchResult", "Record", "simulat
 
 Array = NDArray[np.float64]
 Record = Literal["full", "decimated", "metrics"]
+"""What :func:`simulate_batch` records: every control sample, every ``decimate``-th, or metrics only."""
 
 DEFAULT_INTEGRATOR: Integrator = "const-accel"
 """Substep scheme of :func:`simulate_batch` and :func:`~scara_pin.simulation.simulate`. With

@@ -177,7 +177,7 @@ class MetricAgreement:
 
     @property
     def deviation(self) -> float:
-        """|value - reference| in the metric's unit ([rad] or [m])."""
+        """Absolute difference of the value and the reference, in the metric's unit ([rad] or [m])."""
         return abs(self.value - self.reference)
 
     @property

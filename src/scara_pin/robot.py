@@ -321,6 +321,10 @@ def load_robot(
 ) -> Robot:
     """Load the thesis arm into Pinocchio.
 
+    A file is read by both parsers, and Pinocchio's model must agree with yourdfpy's reading of
+    the same file (:func:`scara_pin.urdf_io.check_parsers_agree`): every mass, centre of mass,
+    inertia, joint origin, axis and limit.
+
     Parameters
     ----------
     urdf_path : str or path-like, optional
@@ -329,10 +333,6 @@ def load_robot(
     params : ScaraParameters, optional
         Build the model for these parameters instead (via :meth:`ScaraParameters.to_urdf`),
         e.g. generic values for cross-checks. Give ``urdf_path`` or ``params``, not both.
-
-    A file is read by both parsers, and Pinocchio's model must agree with yourdfpy's reading of
-    the same file (:func:`scara_pin.urdf_io.check_parsers_agree`): every mass, centre of mass,
-    inertia, joint origin, axis and limit.
 
     Raises
     ------

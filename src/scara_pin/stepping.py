@@ -52,7 +52,9 @@ __all__ = ["INTEGRATORS", "RUNAWAY_SPEED_FACTOR", "Integrator", "LoopOutput", "c
 
 Array = NDArray[np.float64]
 Integrator = Literal["const-accel", "euler", "midpoint", "rk4"]
+"""Name of a substep scheme (see the module docstring)."""
 INTEGRATORS: tuple[str, ...] = ("const-accel", "euler", "midpoint", "rk4")
+"""Every substep scheme, the default first."""
 
 RUNAWAY_SPEED_FACTOR = 50.0
 """A joint faster than this multiple of its speed limit counts as diverged."""
