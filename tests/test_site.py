@@ -162,7 +162,7 @@ def test_the_link_check_finds_a_broken_link(tmp_path: Path) -> None:
 
 def test_the_main_job_output_is_on_the_getting_started_page(site: Path) -> None:
     page = (site / "getting-started.html").read_text(encoding="utf-8")
-    assert "fuzzy-ct on thesis" in page and "thesis TSK (ch. 4)" in page
+    assert "fuzzy-ct on the thesis scenario" in page and "thesis TSK (ch. 4)" in page
     assert re.search(r"joint1\s+\d\.\d{3}e-\d\d", page)
 
 
