@@ -32,6 +32,20 @@ def test_fuzzy_computed_torque_is_inverse_dynamics_at_zero_error(robot: Robot) -
     np.testing.assert_allclose(tau, robot.inverse_dynamics(q, v, a), rtol=0, atol=1e-12)
 
 
+def test_one_robot_in_python_floats_equals_the_array_path(robot: Robot) -> None:
+    """One robot's fuzzy-ct step runs in Python floats; it must give the array path's bits."""
+    gains = FuzzyGains.from_bandwidth(omega=(20.0, 30.0, 40.0), error_range=(0.04, 0.04, 0.01))
+    rng = np.random.default_rng(7)
+    for ctrl in (FuzzyComputedTorque(robot), FuzzyComputedTorque(robot, gains, thesis_fis("product"))):
+        for _ in range(500):
+            q, v, q_d, v_d, a_d = (rng.normal(size=3) * s for s in (0.5, 1.0, 0.5, 1.0, 2.0))
+            v[rng.integers(3)] = 0.0  # friction at rest: sign(0) = 0
+            tau, u = ctrl.compute(q, v, q_d, v_d, a_d)
+            u_array = ctrl.correction(q_d - q, v_d - v)
+            np.testing.assert_array_equal(u, u_array)
+            np.testing.assert_array_equal(tau, ctrl.torque(q, v, a_d + u_array))
+
+
 def test_controllers_accept_batches_and_per_robot_gains(robot: Robot) -> None:
     rng = np.random.default_rng(4)
     q, v = rng.normal(scale=0.1, size=(5, 3)), rng.normal(scale=0.1, size=(5, 3))

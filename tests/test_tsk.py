@@ -426,6 +426,10 @@ def test_fast_path_equals_general_path(make: object) -> None:
     rows = zip(x1[:3000].reshape(-1, 3), x2[:3000].reshape(-1, 3), strict=True)
     triples = np.stack([fis.evaluate(a, b) for a, b in rows])  # one robot's 3 joints per call
     np.testing.assert_allclose(triples.reshape(-1), fast[:3000], rtol=0, atol=1e-12 * scale)
+    point = fis.point  # the public one-point function is the same arithmetic as "auto" above
+    assert point is not None
+    floats = np.array([point(a, b) for a, b in zip(x1[:3000].tolist(), x2[:3000].tolist(), strict=True)])
+    np.testing.assert_array_equal(floats, points)
 
 
 def test_fast_path_detection() -> None:
@@ -441,7 +445,7 @@ def test_fast_path_detection() -> None:
     )
     for other in (gauss, wide):
         mixed = TSKFis((fis.inputs[0], other), fis.output, fis.rules)
-        assert not mixed.has_fast_path
+        assert not mixed.has_fast_path and mixed.point is None
         with pytest.raises(ParameterError, match="unavailable"):
             mixed.evaluate(0.0, 0.0, path="fast")
         e, de = points(10, 100)

@@ -236,6 +236,19 @@ class FuzzyComputedTorque(Controller):
 
     def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the acceleration correction u."""
+        point, g = self.fis.point, self.gains
+        if q.ndim == 1 and point is not None and g.error.ndim == 1:
+            # one robot: the same operations as below, in Python floats (numpy's per-call cost
+            # dominates at 3 joints); tests check both paths give the same bits
+            ge, gr, go = g.error.tolist(), g.rate.tolist(), g.output.tolist()
+            ul = [
+                o * point(a * (x_d - x), b * (y_d - y))
+                for o, a, b, x_d, x, y_d, y in zip(
+                    go, ge, gr, q_d.tolist(), q.tolist(), v_d.tolist(), v.tolist(), strict=True
+                )
+            ]
+            a_cmd = np.array([x + y for x, y in zip(a_d.tolist(), ul, strict=True)])
+            return self.model.inverse_dynamics(q, v, a_cmd, check=False), np.array(ul)
         u = self.correction(q_d - q, v_d - v)
         return self.torque(q, v, a_d + u), u
 

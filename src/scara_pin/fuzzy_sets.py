@@ -326,7 +326,7 @@ class FuzzyInput:
         if any(left[1:]) or any(right[:-1]):
             raise ParameterError(f"{where}: only the first/last term may be a left/right shoulder")
         object.__setattr__(self, "_families", _Family.build(terms))
-        grid = np.union1d(np.linspace(lo, hi, _COVERAGE_GRID), edges[np.isfinite(edges)])
+        grid = np.sort(np.concatenate((np.linspace(lo, hi, _COVERAGE_GRID), edges[np.isfinite(edges)])))
         grid = grid[(grid >= lo) & (grid <= hi)]
         top = self._rows(grid).max(axis=0)
         if top.min() < _COVERAGE_FLOOR:

@@ -26,9 +26,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .exceptions import ParameterError
 from .robot import WORLD, Robot, ThreadChoice, parallel_dynamics
 
-__all__ = ["MIN_PARALLEL", "Plant"]
+__all__ = ["MAX_JOINTS", "MIN_PARALLEL", "Plant"]
 
 Array = NDArray[np.float64]
 Rows = NDArray[np.intp]
@@ -36,6 +37,9 @@ Rows = NDArray[np.intp]
 MIN_PARALLEL = 8
 """Smallest group of identical plants advanced by one ``abaInParallel`` call (measured: a
 pool call costs more than a few plain ``pinocchio.aba`` calls)."""
+
+MAX_JOINTS = 62
+"""Most joints a plant may have: a set of stuck joints is coded as the bits of one int64."""
 
 
 class _Group:
@@ -78,6 +82,8 @@ class Plant:
         self.robots = list(robots)
         self.batch = len(self.robots)
         self.nv = int(self.robots[0].model.nv)
+        if self.nv > MAX_JOINTS:
+            raise ParameterError(f"the plant supports at most {MAX_JOINTS} joints, got {self.nv}")
         self.viscous = np.stack([r.friction_coefficients[0] for r in self.robots])
         self.coulomb = np.stack([r.friction_coefficients[1] for r in self.robots])
         self.effort_limit = np.stack([r.effort_limit for r in self.robots])
@@ -201,10 +207,15 @@ class Plant:
             pushed = tR.copy()
             pushed[:, j] += 1.0
             cols[j] = self.aba(qR, vR, pushed, sub_rows) - aR
-        patterns, which = np.unique(stuck[R], axis=0, return_inverse=True)
-        for p, pattern in enumerate(patterns):
+        # rows with the same stuck set S share one solve; a set is coded as the integer Σ 2^j
+        codes = stuck[R].astype(np.int64) @ (np.int64(1) << np.arange(self.nv, dtype=np.int64))
+        if R.size == 1:
+            patterns, which = codes, np.zeros(1, dtype=np.intp)
+        else:
+            patterns, which = np.unique(codes, return_inverse=True)
+        for p, code in enumerate(patterns.tolist()):
             K = np.flatnonzero(which.reshape(-1) == p)
-            S = np.flatnonzero(pattern).tolist()
+            S = [j for j in range(self.nv) if code >> j & 1]
             M_SS = np.stack([np.stack([cols[b][K, a_] for b in S], axis=-1) for a_ in S], axis=1)
             phi = np.linalg.solve(M_SS, aR[K][:, S, None])[..., 0]
             corrected = aR[K] - sum(cols[b][K] * phi[:, [m]] for m, b in enumerate(S))

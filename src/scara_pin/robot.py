@@ -247,7 +247,7 @@ class Robot:
         Batches run on ``self.threads`` threads with ``pinocchio.rneaInParallel``.
         ``check=False`` skips input validation (trusted float64 arrays of equal shape).
         """
-        if not check and np.ndim(q) == 1:  # the 1 kHz loop: no copy, the sum is a new array
+        if not check and isinstance(q, np.ndarray) and q.ndim == 1:  # the 1 kHz loop: no copy
             va = cast(Array, v)
             tau: Array = pin.rnea(self.model, self.data, q, va, a) + joint_friction(
                 va, self._viscous, self._coulomb

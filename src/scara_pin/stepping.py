@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -162,6 +162,12 @@ class _State:
         self._check = np.empty((q.shape[0], 3 * n if self.stops else n))  # event gaps of the smooth path
         self._gap_v, self._gap_hi, self._gap_lo = (self._check[:, k * n : (k + 1) * n] for k in range(3))
         self.forced = 0
+        # one robot: the smooth path's event test in Python floats (numpy's per-call cost
+        # dominates at a few joints); the same comparisons as the array test
+        self._single = q.shape[0] == 1
+        self._bounds = (
+            list(zip(self.lower[0].tolist(), self.upper[0].tolist(), strict=True)) if self.stops else None
+        )
         self.modes_changed()
 
     def modes_changed(self) -> None:
@@ -170,10 +176,22 @@ class _State:
         self._dry = self.plant.coulomb * self.direction  # F_c s, as Plant.dry_adjusted computes it
         self.tau_dry = self.tau - self._dry
         self._free = self.plant.free_acceleration(self.tau_dry)  # tau_changed updates tau_dry in place
+        self._directions = self.direction[0].tolist() if self._single else None
 
     def tau_changed(self) -> None:
         """Refresh τ - F_c s after the held efforts changed (the same bits as ``dry_adjusted``)."""
         np.subtract(self.tau, self._dry, out=self.tau_dry)
+
+    def _clear(self, q1: list[float], v1: list[float]) -> bool:
+        """One robot: True if no velocity reaches 0 and no joint its limit (all gaps > 0)."""
+        for d, v in zip(cast(list[float], self._directions), v1, strict=True):
+            if not d * v > 0.0:  # written so that NaN is not clear
+                return False
+        if self._bounds is not None:
+            for (lo, hi), q in zip(self._bounds, q1, strict=True):
+                if not (hi - q > 0.0 and q - lo > 0.0):
+                    return False
+        return True
 
     def _modes(self, rows: Rows | None, tau_dry: Array, st: NDArray[np.bool_] | None) -> Accel:
         acceleration = self.plant.acceleration
@@ -198,6 +216,9 @@ class _State:
         if not self.any_stuck:  # every joint slipping: the smooth path, no mode bookkeeping
             f = self._free
             q1, v1 = _scheme_step(self.scheme, f, q, v, f(q, v), h)
+            if self._directions is not None and self._clear(q1[0].tolist(), v1[0].tolist()):
+                self.q, self.v = q1, v1
+                return
             np.multiply(d, v1, out=self._gap_v)
             if self.stops:
                 np.subtract(self.upper, q1, out=self._gap_hi)

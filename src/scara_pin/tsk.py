@@ -34,6 +34,7 @@ in a 1 kHz loop) take the same fast-path arithmetic in Python floats: numpy's pe
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -162,6 +163,7 @@ class TSKFis:
     _and: np.ufunc = field(init=False, repr=False)
     _rule_coef: FloatArray = field(init=False, repr=False)  # (3, n1 n2): p, q, r per rule
     _fast: _FastTables | None = field(init=False, repr=False)
+    _point: Callable[[float, float], float] | None = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if len(self.inputs) != 2 or not all(isinstance(v, FuzzyInput) for v in self.inputs):
@@ -195,7 +197,11 @@ class TSKFis:
         ):
             object.__setattr__(self, attr, value)
         object.__setattr__(self, "_and", np.minimum if self.and_method == "min" else np.multiply)
-        object.__setattr__(self, "_fast", self._fast_tables())
+        fast = self._fast_tables()
+        object.__setattr__(self, "_fast", fast)
+        universes = tuple(v.universe for v in self.inputs)
+        point = None if fast is None else _point_function(fast, self.and_method == "min", universes)
+        object.__setattr__(self, "_point", point)
         if self.defuzzifier == "wtaver" and not np.all(weights > 0.0):
             grids = [np.linspace(*v.universe, _FIRING_GRID) for v in self.inputs]
             x = np.array([g.ravel() for g in np.meshgrid(*grids, indexing="ij")])
@@ -271,7 +277,7 @@ class TSKFis:
         """
         if (  # one robot in a control loop: two float64 vectors of a few points
             path == "auto"
-            and self._fast is not None
+            and self._point is not None
             and type(x1) is np.ndarray
             and type(x2) is np.ndarray
             and x1.ndim == 1
@@ -282,8 +288,8 @@ class TSKFis:
             vector: FloatArray = np.array(list(map(self._point, x1.tolist(), x2.tolist())))
             return vector
         a1, a2, shape = _as_inputs(x1, x2)
-        if path == "auto" and self._fast is not None and a1.shape == a2.shape and a1.size <= _POINTWISE:
-            point = self._point
+        point = self._point
+        if path == "auto" and point is not None and a1.shape == a2.shape and a1.size <= _POINTWISE:
             if not shape:
                 scalar: np.float64 = np.float64(point(float(a1), float(a2)))
                 return scalar
@@ -307,46 +313,15 @@ class TSKFis:
                 u[part] = kernel(b1[part], b2[part], b1[part].shape)
         return u[0] if not shape else u.reshape(shape)
 
-    def _point(self, x1: float, x2: float) -> float:
-        """One point of the fast path in Python floats (same arithmetic as ``_fast_kernel``)."""
-        if not (math.isfinite(x1) and math.isfinite(x2)):
-            raise StateError(
-                f"inputs must be finite, got ({x1!r}, {x2!r}); fuzzy inference needs finite inputs"
-            )
-        f = cast(_FastTables, self._fast)
-        h1, h2 = f.steps
-        k1, k2 = f.knot_lists
-        if h1 is not None and h2 is not None:  # even knots: the cell coordinate is affine
-            n1, n2 = len(k1) - 1.0, len(k2) - 1.0
-            s1, s2 = (x1 - f.p1) / h1, (x2 - f.p2) / h2
-            s1 = 0.0 if s1 < 0.0 else (n1 if s1 > n1 else s1)
-            s2 = 0.0 if s2 < 0.0 else (n2 if s2 > n2 else s2)
-            i, j = int(s1), int(s2)  # floor, as s >= 0
-            t1, t2 = s1 - i, s2 - j
-        else:
-            t1, i = _cell(x1 - f.p1, k1)
-            t2, j = _cell(x2 - f.p2, k2)
-        u1, u2 = 1.0 - t1, 1.0 - t2
-        if self.and_method == "min":
-            w0 = u1 if u1 < u2 else u2
-            w1 = u1 if u1 < t2 else t2
-            w2 = t1 if t1 < u2 else u2
-            w3 = t1 if t1 < t2 else t2
-        else:
-            w0, w1, w2, w3 = u1 * u2, u1 * t2, t1 * u2, t1 * t2
-        z = f.cells[i * len(k2) + j]
-        if f.pq is None:
-            num = z[0] * w0 + z[1] * w1 + z[2] * w2 + z[3] * w3
-        else:
-            (l1, hi1), (l2, hi2) = self.inputs[0].universe, self.inputs[1].universe
-            y1, y2 = min(max(x1, l1), hi1), min(max(x2, l2), hi2)
-            num = (
-                (z[0] + z[4] * y1 + z[8] * y2) * w0
-                + (z[1] + z[5] * y1 + z[9] * y2) * w1
-                + (z[2] + z[6] * y1 + z[10] * y2) * w2
-                + (z[3] + z[7] * y1 + z[11] * y2) * w3
-            )
-        return num / (w0 + w1 + w2 + w3)
+    @property
+    def point(self) -> Callable[[float, float], float] | None:
+        """The fast path for one point, ``u = point(x1, x2)`` in Python floats, or ``None``.
+
+        For control loops of one robot, where numpy's per-call cost dominates: the arithmetic
+        of :meth:`evaluate`'s fast path without numpy. ``None`` without a fast path
+        (:attr:`has_fast_path`). Non-finite inputs raise :class:`StateError`.
+        """
+        return self._point
 
     def _locked(self, a1: FloatArray, a2: FloatArray, shape: tuple[int, ...]) -> FloatArray:
         """Broadcast the inputs to ``(2, n)`` and clip them to the universes (lock-range)."""
@@ -446,6 +421,61 @@ class TSKFis:
         return to_fis(self)
 
 
+def _point_function(
+    f: _FastTables, and_min: bool, universes: tuple[tuple[float, float], ...]
+) -> Callable[[float, float], float]:
+    """Return the fast path for one point in Python floats (same arithmetic as ``_fast_kernel``).
+
+    Every constant is bound in the closure, so one call costs a few hundred nanoseconds.
+    """
+    h1, h2 = f.steps
+    k1, k2 = f.knot_lists
+    p1, p2, cells, stride = f.p1, f.p2, f.cells, len(k2)
+    n1, n2 = len(k1) - 1.0, len(k2) - 1.0
+    even = h1 is not None and h2 is not None
+    first_order = f.pq is not None
+    (l1, hi1), (l2, hi2) = universes
+    isfinite = math.isfinite
+
+    def point(x1: float, x2: float) -> float:
+        if not (isfinite(x1) and isfinite(x2)):
+            raise StateError(
+                f"inputs must be finite, got ({x1!r}, {x2!r}); fuzzy inference needs finite inputs"
+            )
+        if even:  # the cell coordinate is affine
+            s1, s2 = (x1 - p1) / h1, (x2 - p2) / h2  # type: ignore[operator]
+            s1 = 0.0 if s1 < 0.0 else (n1 if s1 > n1 else s1)
+            s2 = 0.0 if s2 < 0.0 else (n2 if s2 > n2 else s2)
+            i, j = int(s1), int(s2)  # floor, as s >= 0
+            t1, t2 = s1 - i, s2 - j
+        else:
+            t1, i = _cell(x1 - p1, k1)
+            t2, j = _cell(x2 - p2, k2)
+        u1, u2 = 1.0 - t1, 1.0 - t2
+        if and_min:
+            w0 = u1 if u1 < u2 else u2
+            w1 = u1 if u1 < t2 else t2
+            w2 = t1 if t1 < u2 else u2
+            w3 = t1 if t1 < t2 else t2
+        else:
+            w0, w1, w2, w3 = u1 * u2, u1 * t2, t1 * u2, t1 * t2
+        z = cells[i * stride + j]
+        if first_order:
+            y1 = l1 if x1 < l1 else (hi1 if x1 > hi1 else x1)
+            y2 = l2 if x2 < l2 else (hi2 if x2 > hi2 else x2)
+            num = (
+                (z[0] + z[4] * y1 + z[8] * y2) * w0
+                + (z[1] + z[5] * y1 + z[9] * y2) * w1
+                + (z[2] + z[6] * y1 + z[10] * y2) * w2
+                + (z[3] + z[7] * y1 + z[11] * y2) * w3
+            )
+        else:
+            num = z[0] * w0 + z[1] * w1 + z[2] * w2 + z[3] * w3
+        return num / (w0 + w1 + w2 + w3)
+
+    return point
+
+
 def _cell(s: float, knots: tuple[float, ...]) -> tuple[float, int]:
     """Fraction and index of the cell of ``s`` among uneven knots (relative to the first)."""
     n = len(knots) - 1
@@ -470,8 +500,11 @@ def _as_inputs(x1: ArrayLike, x2: ArrayLike) -> tuple[FloatArray, FloatArray, tu
     return a1, a2, shape
 
 
+@functools.cache
 def thesis_fis(and_method: AndMethod = "min") -> TSKFis:
-    """Build the thesis controller: Table 3.1 / App. B.2 rules, 5 terms per input, AND = min.
+    """Return the thesis controller: Table 3.1 / App. B.2 rules, 5 terms per input, AND = min.
+
+    Built once per ``and_method`` and shared (a :class:`TSKFis` is immutable).
 
     Both inputs (error, d-error) live on [-90, 90] (§3.3.6.2(a)) with evenly spaced terms
     (Fig. 3.13/3.14; App. B.1 is empty in the source, so the shapes are an assumption):
