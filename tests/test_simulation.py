@@ -9,7 +9,7 @@ from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
 from scara_pin.batch import simulate_batch
 from scara_pin.control import PID, FuzzyComputedTorque, FuzzyGains, make_controller
 from scara_pin.exceptions import SimulationDivergedError
-from scara_pin.metrics import REFERENCE_ERRORS, tracking_metrics
+from scara_pin.metrics import REFERENCE_ERRORS, MetricAccumulator, tracking_metrics
 from scara_pin.result import SimulationResult
 from scara_pin.simulation import simulate
 from scara_pin.tables import comparison_table, joint_units
@@ -171,6 +171,31 @@ def test_batch_metrics_only_matches_full(robot: Robot) -> None:
         np.testing.assert_array_equal(getattr(lean.metrics, k), getattr(full.metrics, k))
     with pytest.raises(ParameterError, match="metrics only"):
         lean.result(0)
+
+
+def test_metrics_do_not_depend_on_blocks_or_batch_size() -> None:
+    """The accumulators give the same bits however samples are split into blocks or robots."""
+    rng = np.random.default_rng(3)
+    e, de, tau = rng.normal(size=(3, 900, 5, 3))
+    t = np.arange(900) * 1e-3 + 0.5
+    results = []
+    for block in (1, 8, 37, 512, 900):
+        acc = MetricAccumulator(5, 3, steady_from=1.0)
+        for k in range(0, 900, block):
+            acc.update(t[k : k + block], e[k : k + block], de[k : k + block], tau[k : k + block])
+        results.append(acc.result())
+    alone = MetricAccumulator(1, 3, steady_from=1.0)
+    alone.update(t, e[:, 2:3], de[:, 2:3], tau[:, 2:3])
+    for name in (
+        "rms_position_error",
+        "rms_velocity_error",
+        "max_abs_position_error",
+        "steady_max_abs_position_error",
+    ):
+        for other in results[1:]:
+            np.testing.assert_array_equal(getattr(other, name), getattr(results[0], name))
+        np.testing.assert_array_equal(getattr(alone.result(), name)[0], getattr(results[0], name)[2])
+    np.testing.assert_allclose(results[0].rms_position_error, np.sqrt((e * e).mean(axis=0)), rtol=1e-14)
 
 
 def test_batch_divergence_mark_or_raise(strong_plant: Robot) -> None:

@@ -62,6 +62,18 @@ class BatchMetrics:
     steady_samples: NDArray[np.intp]
 
 
+def _add_squares(total: Array, x: Array) -> None:
+    """Add Σ_k x[k]² to ``total`` in place, sample after sample onto the running total.
+
+    A reduction over the leading axis adds whole rows in order, so the bits depend neither on
+    the number of robots nor on how the samples are split into blocks.
+    """
+    terms = np.empty((x.shape[0] + 1, *x.shape[1:]))
+    terms[0] = total
+    np.multiply(x, x, out=terms[1:])
+    np.add.reduce(terms, axis=0, out=total)
+
+
 class MetricAccumulator:
     """The one definition of the tracking metrics, accumulated block by block.
 
@@ -89,9 +101,9 @@ class MetricAccumulator:
         """Add samples at times ``t`` ``(L,)``: errors e = q_d - q, ė and efforts, each ``(L, B, n)``."""
         ae, ade = np.abs(e), np.abs(de)
         np.maximum(self._e_max, ae.max(axis=0), out=self._e_max)
-        self._e_sq += (e * e).sum(axis=0)  # sequential over samples: the same bits for any B
+        _add_squares(self._e_sq, e)
         np.maximum(self._de_max, ade.max(axis=0), out=self._de_max)
-        self._de_sq += (de * de).sum(axis=0)
+        _add_squares(self._de_sq, de)
         np.maximum(self._tau_max, np.abs(tau).max(axis=0), out=self._tau_max)
         steady = t >= self.steady_from
         if steady.any():

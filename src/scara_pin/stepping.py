@@ -66,6 +66,13 @@ them and stops the offending joints where they are (a guard against Zeno sequenc
 _NOISE_BLOCK = 256
 """Control samples of sensor noise drawn per robot at a time (each robot has its own stream)."""
 
+_BLOCK_VALUES = 24576
+_BLOCK_MIN, _BLOCK_MAX = 8, 512
+"""Control samples buffered per metrics update: about ``_BLOCK_VALUES`` values per buffer (B n
+per sample), so that a block stays in cache (measured at B = 1000: 11 µs per sample at 8
+samples a block against 37 µs at 512), within [``_BLOCK_MIN``, ``_BLOCK_MAX``]."""
+"""Control samples of sensor noise drawn per robot at a time (each robot has its own stream)."""
+
 
 def control_samples(duration: float, dt: float, period: float) -> tuple[int, int]:
     """Return the number of control periods K in ``duration`` and of substeps per period.
@@ -440,7 +447,7 @@ def run_loop(
 
     kept = np.arange(0, K + 1, stride) if stride else np.arange(0)
     rec = {k: np.empty((B, kept.size, n)) for k in ("q", "v", "tau", "u")} if stride else {}
-    L = min(K + 1, 512)
+    L = min(K + 1, max(_BLOCK_MIN, min(_BLOCK_MAX, _BLOCK_VALUES // (B * n))))
     buf_q, buf_v, buf_tau = (np.empty((L, B, n)) for _ in range(3))
     buf_u = np.empty((L, B, n)) if stride else None
     acc = MetricAccumulator(B, n, steady_from)
