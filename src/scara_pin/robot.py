@@ -8,6 +8,7 @@ motion is thesis eq. (2.51): (D(q) + J) q̈ + C(q, q̇) q̇ + f(q̇) + g(q) = τ
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 from collections.abc import Callable
@@ -358,9 +359,20 @@ def load_robot(
         params = ScaraParameters.from_urdf(path)
         model, _ = checked_models(text, source=str(path))
     else:
-        text = params.to_urdf()
-        model = pinocchio_model(text, source="ScaraParameters.to_urdf()")
+        model, text = _built(params)
+        return Robot(model.copy(), params, text, None)  # its own copy: robots never share a model
     _check_finite_model(model, params)
     model.armature = np.asarray(params.armature, dtype=np.float64)
     model.gravity.linear = np.array([0.0, 0.0, -params.g0])
     return Robot(model, params, text, path)
+
+
+@functools.lru_cache(maxsize=64)
+def _built(params: ScaraParameters) -> tuple[Any, str]:
+    """Build the model and URDF of ``params`` once (plant and nominal often share parameters)."""
+    text = params.to_urdf()
+    model = pinocchio_model(text, source="ScaraParameters.to_urdf()")
+    _check_finite_model(model, params)
+    model.armature = np.asarray(params.armature, dtype=np.float64)
+    model.gravity.linear = np.array([0.0, 0.0, -params.g0])
+    return model, text
