@@ -75,7 +75,7 @@ def test_gravity_compensation_of_model_free_loops(robot: Robot) -> None:
     [
         lambda: FuzzyGains(error=(1.0, 0.0, 1.0), rate=1.0, output=1.0),
         lambda: FuzzyGains(error=1.0, rate=(1.0, np.nan, 1.0), output=1.0),
-        lambda: FuzzyGains(error=(1.0, 2.0), rate=1.0, output=1.0),
+        lambda: FuzzyGains(error=(1.0, 2.0), rate=(1.0, 2.0, 3.0), output=1.0),
         lambda: PID(kp=-1.0),
         lambda: PID(period=0.0),
     ],

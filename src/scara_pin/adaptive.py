@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .control import BatchDynamics, FuzzyComputedTorque, FuzzyGains, FuzzyPD, _gain
 from .exceptions import ParameterError, StateError
-from .robot import Robot
+from .robot import Arm, Robot
 from .tsk import TSKFis
 
 __all__ = [
@@ -134,7 +134,7 @@ class _Integral:
         }
 
 
-def _coulomb_correction(model: Robot, v: Array, v_ref: Array) -> Array:
+def _coulomb_correction(model: Arm, v: Array, v_ref: Array) -> Array:
     """N f_c (sign(v_ref) - sign(v)): move the dry-friction compensation to ``v_ref``."""
     out: Array = model.friction_coefficients[1] * (np.sign(v_ref) - np.sign(v))
     return out

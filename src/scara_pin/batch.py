@@ -24,7 +24,7 @@ from .exceptions import ParameterError
 from .metrics import STEADY_FROM, BatchMetrics
 from .plant import Plant
 from .result import SimulationResult
-from .robot import Robot
+from .robot import Arm
 from .stepping import INTEGRATORS, Integrator, LoopOutput, run_loop
 from .trajectory import Trajectory
 
@@ -160,7 +160,7 @@ def initial_state(
     return out[0], out[1]
 
 
-def metadata(robot: Robot, controller: Controller, trajectory: Trajectory, **extra: Any) -> dict[str, Any]:
+def metadata(robot: Arm, controller: Controller, trajectory: Trajectory, **extra: Any) -> dict[str, Any]:
     """Describe a run: plant parameters, controller, trajectory, versions and options."""
     p = robot.params
     return {
@@ -174,7 +174,7 @@ def metadata(robot: Robot, controller: Controller, trajectory: Trajectory, **ext
 
 
 def run_metadata(
-    plants: Sequence[Robot], controller: Controller, trajectory: Trajectory, out: LoopOutput, **options: Any
+    plants: Sequence[Arm], controller: Controller, trajectory: Trajectory, out: LoopOutput, **options: Any
 ) -> list[dict[str, Any]]:
     """One metadata dictionary per robot of a run (the plant's own parameters in each)."""
     base = metadata(plants[0], controller, trajectory, **options, engine=out.stats)
@@ -191,7 +191,7 @@ def check_integrator(integrator: str) -> Integrator:
 
 
 def simulate_batch(
-    plants: Robot | Sequence[Robot],
+    plants: Arm | Sequence[Arm],
     controller: Controller,
     trajectory: Trajectory,
     duration: float,
@@ -213,7 +213,7 @@ def simulate_batch(
 
     Parameters
     ----------
-    plants : Robot or sequence of Robot
+    plants : Arm (e.g. Robot) or sequence of Arm
         One plant shared by all robots, or one per robot (different payloads, masses, ...).
     controller : Controller
         Called once per sample with ``(B, 3)`` arrays (``(3,)`` when B = 1); its gains may be
@@ -248,7 +248,7 @@ def simulate_batch(
         contacts per joint are counted in ``metadata["engine"]["end_stop_contacts"]``. Off,
         joints move through their limits (the thesis has no stops).
     """
-    if isinstance(plants, Robot):
+    if isinstance(plants, Arm):
         group = [plants] * (batch if batch is not None else 1)
     else:
         group = list(plants)

@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .robot import WORLD, Robot, ThreadChoice, parallel_dynamics
+from .robot import WORLD, Arm, ThreadChoice, parallel_dynamics
 
 __all__ = ["MIN_PARALLEL", "Plant"]
 
@@ -41,7 +41,7 @@ pool call costs more than a few plain ``pinocchio.aba`` calls)."""
 class _Group:
     """Identical plants advanced by one parallel call (rows of the batch)."""
 
-    def __init__(self, robot: Robot, rows: Rows, max_threads: int) -> None:
+    def __init__(self, robot: Arm, rows: Rows, max_threads: int) -> None:
         self.robot = robot
         self.rows = rows
         self.contiguous = bool(rows.size and np.all(np.diff(rows) == 1))
@@ -58,7 +58,7 @@ class Plant:
 
     Parameters
     ----------
-    robots : sequence of Robot
+    robots : sequence of Arm
         One plant per row of the batch; robots with equal parameters share one parallel call.
     max_threads : int, optional
         Largest thread count of ``abaInParallel`` (default: the smallest ``Robot.threads`` of
@@ -74,7 +74,7 @@ class Plant:
         Joint position limits [rad, m] (the end stops of the stepping engine).
     """
 
-    def __init__(self, robots: Sequence[Robot], *, max_threads: int | None = None) -> None:
+    def __init__(self, robots: Sequence[Arm], *, max_threads: int | None = None) -> None:
         self.robots = list(robots)
         self.batch = len(self.robots)
         self.nv = int(self.robots[0].model.nv)

@@ -1,4 +1,8 @@
-"""The thesis arm as a Pinocchio model, with motor inertia, friction and batched dynamics.
+"""Arms as Pinocchio models, with motor inertia, friction and batched dynamics.
+
+:class:`Arm` is the generic kind (any fixed-base URDF, n joints; loaded by
+:func:`scara_pin.arms.load_arm`); :class:`Robot` is the thesis SCARA arm, one arm of that kind
+with the thesis layer (:class:`ScaraParameters`, closed form, cross-checks) on top.
 
 Pinocchio's CRBA / RNEA / ABA include ``model.armature``, set here to N²J (thesis eq.
 A.43); URDF cannot express it. Pinocchio ignores URDF ``<dynamics>`` friction, so friction
@@ -13,7 +17,7 @@ import time
 from collections.abc import Callable
 from os import PathLike
 from pathlib import Path
-from typing import Any, cast
+from typing import Any, Literal, cast, overload
 
 import numpy as np
 import pinocchio as pin
@@ -25,7 +29,7 @@ from .friction import arm_side_coefficients, joint_friction
 from .parameters import ScaraParameters
 from .urdf_io import checked_models, pinocchio_model, read_urdf
 
-__all__ = ["WORLD", "Robot", "ThreadChoice", "load_robot", "parallel_dynamics"]
+__all__ = ["WORLD", "Arm", "Robot", "ThreadChoice", "load_robot", "parallel_dynamics"]
 
 Array = NDArray[np.float64]
 
@@ -108,27 +112,48 @@ def parallel_dynamics(fn: Any, pool: Any, threads: ThreadChoice, arrays: list[Ar
     return out
 
 
-class Robot:
-    """Pinocchio model and workspace of the thesis SCARA arm.
+class Arm:
+    """Pinocchio model and workspace of a fixed-base arm with n one-coordinate joints.
 
-    Build it with :func:`load_robot`. Every dynamics method accepts a single state of shape
-    ``(3,)`` or a batch ``(B, 3)`` and returns the matching shape.
+    The generic kind of robot: every dynamics method accepts one state of shape ``(n,)`` or a
+    batch ``(B, n)`` and returns the matching shape. The equation of motion is
+    (M(q) + J) q̈ + C(q, q̇) q̇ + F_v q̇ + F_c sign(q̇) + g(q) = τ (thesis eq. 2.51 for any n),
+    with M, C, g from Pinocchio, the armature J in ``model.armature``, and the friction added to
+    RNEA's torque and subtracted before ABA (Pinocchio ignores URDF ``<dynamics>``). Build one
+    with :func:`scara_pin.arms.load_arm` (any URDF or a registered name) or, for the thesis
+    arm, :func:`load_robot`.
 
     Attributes
     ----------
     model : pinocchio.Model
-        Immutable description (armature N²J, gravity -g0 along z).
+        Immutable description (armature, gravity); nq = nv = n.
     data : pinocchio.Data
         Mutable workspace of ``model``; methods overwrite it.
-    params : ScaraParameters
-        The parameters the model was built from (or read from the URDF with yourdfpy).
+    params : frozen dataclass
+        What the arm was built from (hashable: plants with equal ``params`` share one parallel
+        call): :class:`~scara_pin.parameters.ScaraParameters` for the thesis arm,
+        :class:`~scara_pin.arms.ArmParameters` otherwise.
     urdf_text : str
         The URDF the model was built from.
     urdf_path : pathlib.Path or None
-        The file it was read from, or ``None`` when built from ``params``.
+        The file it was read from, or ``None``.
+    joint_names : tuple of str
+        The n joints, in Pinocchio's order.
     """
 
-    def __init__(self, model: Any, params: ScaraParameters, urdf_text: str, urdf_path: Path | None) -> None:
+    def __init__(
+        self,
+        model: Any,
+        params: Any,
+        urdf_text: str,
+        urdf_path: Path | None,
+        friction: tuple[Array, Array],
+        visual_model: Callable[[], Any] | None = None,
+    ) -> None:
+        if model.nq != model.nv:
+            raise ParameterError(
+                f"an Arm needs one coordinate per joint, got nq = {model.nq}, nv = {model.nv}"
+            )
         self.model = model
         self.data = model.createData()
         self.params = params
@@ -138,42 +163,63 @@ class Robot:
         self.threads = max(1, min(os.cpu_count() or 1, 8))
         self._pool: Any = None
         self._choice: ThreadChoice | None = None
-        self._viscous, self._coulomb = arm_side_coefficients(
-            params.gear_ratio, params.viscous_friction, params.coulomb_friction
-        )
+        viscous, coulomb = (np.array(x, dtype=np.float64) for x in friction)
+        viscous.setflags(write=False)
+        coulomb.setflags(write=False)
+        self._viscous, self._coulomb = viscous, coulomb
+        self._visual_builder = visual_model
+        self._visual: Any = None
 
     def __repr__(self) -> str:
-        src = str(self.urdf_path) if self.urdf_path is not None else "ScaraParameters"
-        return f"Robot(nq={self.model.nq}, joints={list(self.joint_names)}, source={src!r})"
+        src = str(self.urdf_path) if self.urdf_path is not None else type(self.params).__name__
+        return f"{type(self).__name__}(nq={self.model.nq}, joints={list(self.joint_names)}, source={src!r})"
+
+    @property
+    def nv(self) -> int:
+        """Number of joints n."""
+        return int(self.model.nv)
+
+    @property
+    def visual_model(self) -> Any:
+        """The visual ``pinocchio.GeometryModel`` (built on first use; meshes found via package dirs)."""
+        if self._visual is None:
+            from .urdf_io import pinocchio_visual_model
+
+            build = self._visual_builder or (lambda: pinocchio_visual_model(self.model, self.urdf_text))
+            self._visual = build()
+        return self._visual
 
     @property
     def friction_coefficients(self) -> tuple[Array, Array]:
-        """Arm-side friction coefficients (N² f_v, N f_c) per joint (thesis eq. A.45, corrected).
+        """Arm-side friction coefficients (viscous F_v, dry F_c) per joint; read-only arrays.
 
-        Viscous in [N·m·s/rad, N·m·s/rad, N·s/m], dry in [N·m, N·m, N]; read-only arrays.
+        Viscous in [N·m·s/rad] (revolute) or [N·s/m] (prismatic), dry in [N·m] or [N].
         """
         return self._viscous, self._coulomb
 
     @property
     def effort_limit(self) -> Array:
-        """Joint effort limits in [N·m, N·m, N] from the URDF."""
+        """Joint effort limits in [N·m] (revolute) or [N] (prismatic), from the URDF."""
         return np.array(self.model.effortLimit, dtype=np.float64)
 
     @property
     def velocity_limit(self) -> Array:
-        """Joint speed limits in [rad/s, rad/s, m/s] from the URDF."""
+        """Joint speed limits in [rad/s] or [m/s], from the URDF."""
         return np.array(self.model.velocityLimit, dtype=np.float64)
 
     @property
     def position_limits(self) -> tuple[Array, Array]:
-        """Lower and upper joint position limits in [rad, rad, m]."""
+        """Lower and upper joint position limits in [rad] or [m]."""
         return (
             np.asarray(self.model.lowerPositionLimit, dtype=np.float64).copy(),
             np.asarray(self.model.upperPositionLimit, dtype=np.float64).copy(),
         )
 
+    def _joint_array(self, x: ArrayLike, name: str) -> Array:
+        return as_joint_array(x, name, n=self.nv, max_ndim=2)
+
     def _each(self, fn: Callable[..., Array], *arrays: ArrayLike, names: tuple[str, ...]) -> Array:
-        checked = [as_joint_array(a, n, max_ndim=2) for a, n in zip(arrays, names, strict=True)]
+        checked = [self._joint_array(a, n) for a, n in zip(arrays, names, strict=True)]
         shapes = {a.shape for a in checked}
         if len(shapes) != 1:
             raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in checked]}")
@@ -183,7 +229,7 @@ class Robot:
         return _finite(np.stack([fn(*row) for row in zip(*checked, strict=True)]), checked, names)
 
     def mass_matrix(self, q: ArrayLike) -> Array:
-        """Joint-space inertia D(q) + N²J (CRBA, full symmetric), ``(3, 3)`` or ``(B, 3, 3)``."""
+        """Joint-space inertia M(q) + J (CRBA, full symmetric), ``(n, n)`` or ``(B, n, n)``."""
 
         def one(qi: Array) -> Array:
             M = pin.crba(self.model, self.data, qi)
@@ -193,7 +239,7 @@ class Robot:
         return self._each(one, q, names=("q",))
 
     def bias_forces(self, q: ArrayLike, v: ArrayLike) -> Array:
-        """C(q, q̇) q̇ + g(q) in [N·m, N·m, N] (Pinocchio ``nonLinearEffects``)."""
+        """C(q, q̇) q̇ + g(q) in [N·m] or [N] (Pinocchio ``nonLinearEffects``)."""
         return self._each(
             lambda qi, vi: np.array(pin.nonLinearEffects(self.model, self.data, qi, vi)),
             q,
@@ -202,7 +248,7 @@ class Robot:
         )
 
     def gravity(self, q: ArrayLike, *, check: bool = True) -> Array:
-        """Generalised gravity g(q) in [N·m, N·m, N] (Pinocchio ``computeGeneralizedGravity``).
+        """Generalised gravity g(q) in [N·m] or [N] (Pinocchio ``computeGeneralizedGravity``).
 
         ``check=False`` skips input validation (for trusted float64 arrays in inner loops).
         """
@@ -215,11 +261,11 @@ class Robot:
         )
 
     def friction(self, v: ArrayLike, *, check: bool = True) -> Array:
-        """Joint friction N² f_v q̇ + N f_c sign(q̇) in [N·m, N·m, N] (thesis eq. A.45, corrected).
+        """Joint friction F_v q̇ + F_c sign(q̇) in [N·m] or [N] (the thesis arm: eq. A.45, corrected).
 
         ``check=False`` skips input validation (for trusted float64 arrays in inner loops).
         """
-        va = as_joint_array(v, "v", max_ndim=2) if check else cast(Array, v)
+        va = self._joint_array(v, "v") if check else cast(Array, v)
         return joint_friction(va, self._viscous, self._coulomb)
 
     def _parallel(self, fn: Any, arrays: list[Array]) -> Array:
@@ -236,7 +282,7 @@ class Robot:
         )
 
     def _checked(self, arrays: tuple[ArrayLike, ...], names: tuple[str, ...]) -> list[Array]:
-        out = [as_joint_array(a, n, max_ndim=2) for a, n in zip(arrays, names, strict=True)]
+        out = [self._joint_array(a, n) for a, n in zip(arrays, names, strict=True)]
         if len({a.shape for a in out}) != 1:
             raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in out]}")
         return out
@@ -261,7 +307,7 @@ class Robot:
         return _finite(out, arrays, ("q", "v", "a"))
 
     def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, *, check: bool = True) -> Array:
-        """Acceleration q̈ = ABA(q, q̇, τ - f(q̇)) in [rad/s², rad/s², m/s²].
+        """Acceleration q̈ = ABA(q, q̇, τ - f(q̇)) in [rad/s²] or [m/s²].
 
         Batches run on ``self.threads`` threads with ``pinocchio.abaInParallel``.
         ``check=False`` skips input validation (trusted float64 arrays of equal shape).
@@ -272,6 +318,57 @@ class Robot:
         qa, va, ta = self._checked((q, v, tau), ("q", "v", "tau"))
         out = self._parallel(pin.abaInParallel, [qa, va, ta - self.friction(va, check=False)])
         return _finite(out, [qa, va, ta], ("q", "v", "tau"))
+
+    def frame_position(self, q: ArrayLike, frame: str) -> Array:
+        """Position of the origin of ``frame`` (a link or joint of the URDF) in the base frame [m].
+
+        Raises
+        ------
+        ParameterError
+            If the model has no frame of that name.
+        """
+        if not (isinstance(frame, str) and self.model.existFrame(frame)):
+            raise ParameterError(f"no frame {frame!r} in this arm; its links: {_link_names(self.model)}")
+        fid = self.model.getFrameId(frame)
+
+        def one(qi: Array) -> Array:
+            pin.framesForwardKinematics(self.model, self.data, qi)
+            return np.array(self.data.oMf[fid].translation)
+
+        return self._each(one, q, names=("q",))
+
+
+class Robot(Arm):
+    """Pinocchio model and workspace of the thesis SCARA arm: an :class:`Arm` with n = 3.
+
+    Build it with :func:`load_robot`. It adds the thesis layer to the generic arm: its
+    :class:`ScaraParameters` (from which the closed form of :mod:`scara_pin.closed_form` and the
+    cross-checks work), armature N²J (thesis eq. A.43) and friction N² f_v, N f_c (eq. A.45,
+    corrected) from those parameters, and the thesis end-effector point (eq. A.5).
+
+    Attributes
+    ----------
+    model : pinocchio.Model
+        Immutable description (armature N²J, gravity -g0 along z).
+    data : pinocchio.Data
+        Mutable workspace of ``model``; methods overwrite it.
+    params : ScaraParameters
+        The parameters the model was built from (or read from the URDF with yourdfpy).
+    urdf_text : str
+        The URDF the model was built from.
+    urdf_path : pathlib.Path or None
+        The file it was read from, or ``None`` when built from ``params``.
+    """
+
+    params: ScaraParameters
+
+    def __init__(self, model: Any, params: ScaraParameters, urdf_text: str, urdf_path: Path | None) -> None:
+        friction = arm_side_coefficients(params.gear_ratio, params.viscous_friction, params.coulomb_friction)
+        super().__init__(model, params, urdf_text, urdf_path, friction)
+
+    def __repr__(self) -> str:
+        src = str(self.urdf_path) if self.urdf_path is not None else "ScaraParameters"
+        return f"Robot(nq={self.model.nq}, joints={list(self.joint_names)}, source={src!r})"
 
     def end_effector_position(self, q: ArrayLike) -> Array:
         """Position of the end-effector point in the base frame in [m].
@@ -285,6 +382,10 @@ class Robot:
             return np.array(self.data.oMi[3].translation)
 
         return self._each(one, q, names=("q",))
+
+
+def _link_names(model: Any) -> list[str]:
+    return [f.name for f in model.frames if f.type == pin.FrameType.BODY]
 
 
 def _finite(out: Array, inputs: list[Array], names: tuple[str, ...]) -> Array:
@@ -316,10 +417,26 @@ def _check_finite_model(model: Any, params: ScaraParameters) -> None:
             )
 
 
+RobotName = Literal["ur3", "ur5", "ur10", "panda", "kinova", "xarm7", "z1", "so100", "so101"]
+"""The names of :data:`scara_pin.arms.ROBOTS` (for type checkers)."""
+
+
+@overload
+def load_robot(urdf_path: RobotName, *, params: None = None) -> Arm: ...  # type: ignore[overload-overlap]
+
+
+@overload
 def load_robot(
     urdf_path: str | PathLike[str] | None = None, *, params: ScaraParameters | None = None
-) -> Robot:
-    """Load the thesis arm into Pinocchio.
+) -> Robot: ...
+
+
+def load_robot(urdf_path: str | PathLike[str] | None = None, *, params: ScaraParameters | None = None) -> Arm:
+    """Load the thesis arm into Pinocchio, or a named arm of :data:`scara_pin.arms.ROBOTS`.
+
+    ``load_robot("ur5")``, ``load_robot("panda")``, ... return a generic :class:`Arm`
+    (:func:`scara_pin.arms.load_arm`); any other argument is the thesis arm (a path is read as
+    an RRP SCARA and refused if it is not one: load other URDFs with ``load_arm(path)``).
 
     A file is read by both parsers, and Pinocchio's model must agree with yourdfpy's reading of
     the same file (:func:`scara_pin.urdf_io.check_parsers_agree`): every mass, centre of mass,
@@ -349,6 +466,11 @@ def load_robot(
         raise ParameterError(f"params must be a ScaraParameters, got {type(params).__name__}")
     if urdf_path is not None and not isinstance(urdf_path, (str, PathLike)):
         raise ParameterError(f"urdf_path must be a str or path-like, got {type(urdf_path).__name__}")
+    if isinstance(urdf_path, str) and params is None:
+        from .arms import ROBOTS, load_arm
+
+        if urdf_path in ROBOTS:
+            return load_arm(urdf_path)
     path: Path | None = None
     if params is None:
         from . import URDF_PATH

@@ -17,7 +17,7 @@ from .batch import DEFAULT_DT, DEFAULT_INTEGRATOR, simulate_batch
 from .control import Controller
 from .metrics import STEADY_FROM
 from .result import SimulationResult
-from .robot import Robot
+from .robot import Arm
 from .stepping import Integrator
 from .trajectory import Trajectory
 
@@ -25,7 +25,7 @@ __all__ = ["simulate"]
 
 
 def simulate(
-    robot: Robot,
+    robot: Arm,
     controller: Controller,
     trajectory: Trajectory,
     duration: float,
@@ -43,7 +43,7 @@ def simulate(
 
     Parameters
     ----------
-    robot : Robot
+    robot : Arm
         The plant (its parameters may differ from the controller's model).
     controller : Controller
         Control law, sampled every ``controller.period`` seconds (a multiple of ``dt``).

@@ -1,8 +1,9 @@
 """Desired joint trajectories with analytic q_d, q̇_d, q̈_d, vectorised in time.
 
 Every trajectory is a frozen dataclass called as ``traj(t)`` with ``t`` a float or an array of
-shape ``(N,)``; it returns ``(q_d, v_d, a_d)``, each ``(3,)`` or ``(N, 3)`` (time-major), in
-[rad, rad, m] and their first and second time derivatives.
+shape ``(N,)``; it returns ``(q_d, v_d, a_d)``, each ``(n,)`` or ``(N, n)`` (time-major) for
+an arm of n joints (n = 3 for the thesis arm, in [rad, rad, m]), and their first and second
+time derivatives.
 
 - :class:`ThesisTrajectory` — the kind of motion of thesis §1.5 / Fig. 4.4-4.15: sinusoids for
   the two revolute joints, a ramp for the prismatic joint. The thesis gives no amplitude,
@@ -10,7 +11,8 @@ shape ``(N,)``; it returns ``(q_d, v_d, a_d)``, each ``(3,)`` or ``(N, 3)`` (tim
   assumptions (:data:`scara_pin.assumptions.REGISTRY`, ``scenario.*``);
 - :class:`CircleTrajectory` — a Cartesian circle of the end effector through the closed-form
   IK (as in the thesis's ref. [1]);
-- :class:`QuinticTrajectory` — a rest-to-rest quintic point-to-point move.
+- :class:`QuinticTrajectory` — a rest-to-rest quintic point-to-point move (any n);
+- :class:`JointSinusoid` — q_i = c_i + A_i sin(ω_i t) for any n (a generic arm's default).
 """
 
 from __future__ import annotations
@@ -26,7 +28,14 @@ from . import closed_form as cf
 from .exceptions import ParameterError, StateError
 from .parameters import ScaraParameters
 
-__all__ = ["CircleTrajectory", "QuinticTrajectory", "ThesisTrajectory", "Trajectory", "scenario"]
+__all__ = [
+    "CircleTrajectory",
+    "JointSinusoid",
+    "QuinticTrajectory",
+    "ThesisTrajectory",
+    "Trajectory",
+    "scenario",
+]
 
 Array = NDArray[np.float64]
 Triple = tuple[float, float, float]
@@ -95,20 +104,21 @@ class QuinticTrajectory(Trajectory):
 
     Parameters
     ----------
-    start, goal : tuple of 3 float
-        Joint positions in [rad, rad, m].
+    start, goal : tuple of n float
+        Joint positions in [rad] or [m] (the defaults are for the thesis arm, [rad, rad, m]).
     move_time : float
         Duration T of the move in [s].
     """
 
-    start: Triple = (0.0, 0.0, 0.0)
-    goal: Triple = (1.2, -0.9, 0.15)
+    start: tuple[float, ...] = (0.0, 0.0, 0.0)
+    goal: tuple[float, ...] = (1.2, -0.9, 0.15)
     move_time: float = 2.0
     name: str = field(default="p2p", init=False)
 
     def __post_init__(self) -> None:
         if not self.move_time > 0.0:
             raise ParameterError(f"move_time must be > 0 s, got {self.move_time!r}")
+        _joint_tuples(self, "start", "goal")
 
     def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
         """Desired positions, velocities and accelerations at times ``t`` [s]."""
@@ -119,6 +129,61 @@ class QuinticTrajectory(Trajectory):
         dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T**2
         q0, dq = np.asarray(self.start), np.asarray(self.goal) - np.asarray(self.start)
         return q0 + dq * s, dq * ds, dq * dds
+
+
+def _joint_tuples(traj: Trajectory, *names: str) -> None:
+    """Store the fields ``names`` of a frozen trajectory as float tuples of one common length n >= 1."""
+    sizes = set()
+    for name in names:
+        try:
+            value = tuple(float(x) for x in getattr(traj, name))
+        except (TypeError, ValueError) as e:
+            raise ParameterError(f"{name} must be a sequence of numbers, one per joint: {e}") from e
+        if not all(np.isfinite(value)):
+            raise ParameterError(f"{name} must be finite, got {value}")
+        object.__setattr__(traj, name, value)
+        sizes.add(len(value))
+    if len(sizes) != 1 or 0 in sizes:
+        raise ParameterError(
+            f"{', '.join(names)} must have one value per joint, all the same length, got "
+            f"{[len(getattr(traj, n)) for n in names]}"
+        )
+
+
+@dataclass(frozen=True)
+class JointSinusoid(Trajectory):
+    """Joint-space sinusoids for an arm of n joints: q_i = c_i + A_i sin(ω_i t).
+
+    Parameters
+    ----------
+    center : tuple of n float
+        Centre c_i in [rad] or [m], e.g. :attr:`scara_pin.arms.ArmParameters.home`.
+    amplitude : tuple of n float
+        Amplitude A_i in [rad] or [m].
+    omega : tuple of n float
+        Angular frequency ω_i in [rad/s].
+    """
+
+    center: tuple[float, ...]
+    amplitude: tuple[float, ...]
+    omega: tuple[float, ...]
+    name: str = field(default="sinusoid", init=False)
+
+    def __post_init__(self) -> None:
+        _joint_tuples(self, "center", "amplitude", "omega")
+
+    @classmethod
+    def around(cls, center: ArrayLike, amplitude: float = 0.2, omega: float = 1.0) -> JointSinusoid:
+        """Return sinusoids of one amplitude [rad or m] and frequency [rad/s] around ``center``."""
+        c = tuple(float(x) for x in np.atleast_1d(np.asarray(center, dtype=np.float64)))
+        return cls(center=c, amplitude=(float(amplitude),) * len(c), omega=(float(omega),) * len(c))
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+        ta = _times(t)[..., None]
+        c, A, w = (np.asarray(x) for x in (self.center, self.amplitude, self.omega))
+        s = np.sin(w * ta)
+        return c + A * s, A * w * np.cos(w * ta), -A * w**2 * s
 
 
 @dataclass(frozen=True)
