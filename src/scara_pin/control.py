@@ -182,7 +182,7 @@ class FuzzyGains:
         if not (k1 > 0 and k2 > 0):
             raise ParameterError(f"the FIS output must increase with both inputs at 0, slopes {k1}, {k2}")
         if error_range is None:
-            error_range = (0.04, 0.04, 0.01) if joints is None else 0.04
+            error_range = THESIS_ERROR_RANGE if joints is None else 0.04
         n = 3 if joints is None else joints
         if not (isinstance(n, int) and n >= 1):
             raise ParameterError(f"joints must be a positive integer, got {joints!r}")
@@ -202,6 +202,10 @@ class FuzzyGains:
         e, r, o = (np.asarray(x).tolist() for x in (self.error, self.rate, self.output))
         return {"G1,G3,G5 (error)": e, "G2,G4,G6 (rate)": r, "G7,G8,G9 (output)": o}
 
+
+THESIS_ERROR_RANGE = (0.04, 0.04, 0.01)
+"""Default error range of :meth:`FuzzyGains.from_bandwidth` for the thesis arm [rad, rad, m]
+(an assumption: the thesis gives no gains)."""
 
 BatchDynamics = Literal["closed-form", "pinocchio"]
 
