@@ -240,6 +240,7 @@ def load_arm(
     armature: Sequence[float] | float = 0.0,
     package_dirs: Sequence[str] | None = None,
     home: Sequence[float] | None = None,
+    g0: float = 9.81,
 ) -> Arm:
     """Load any fixed-base arm from a URDF file, or a registered arm by name (:data:`ROBOTS`).
 
@@ -256,6 +257,8 @@ def load_arm(
     home : sequence of float, optional
         A configuration clear of the limits (default: the registry's, else the middle of the
         finite limits and 0 for unbounded joints).
+    g0 : float
+        Gravity along -z [m/s²]; default Pinocchio's 9.81, an assumption (URDF has none).
 
     Raises
     ------
@@ -317,6 +320,9 @@ def load_arm(
     if not (np.all(np.isfinite(arm_inertia)) and np.all(arm_inertia >= 0.0)):
         raise ParameterError(f"armature must be finite and >= 0, got {arm_inertia.tolist()}")
     model.armature = arm_inertia
+    if not (isinstance(g0, int | float) and math.isfinite(g0) and g0 >= 0.0):
+        raise ParameterError(f"g0 must be a finite gravity >= 0 m/s², got {g0!r}")
+    model.gravity.linear = np.array([0.0, 0.0, -float(g0)])
     names = tuple(model.names[1:])
     lo, hi = np.asarray(model.lowerPositionLimit), np.asarray(model.upperPositionLimit)
     bounded = np.isfinite(lo) & np.isfinite(hi)

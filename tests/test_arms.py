@@ -1,0 +1,224 @@
+"""The generic arm: any fixed-base URDF, example-robot-data arms by name, n-joint control."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import scara_pin
+from scara_pin.arms import ROBOTS, ArmParameters, load_arm, robot_status, with_mass_scale
+from scara_pin.batch import simulate_batch
+from scara_pin.control import (
+    PID,
+    ComputedTorquePD,
+    FuzzyComputedTorque,
+    FuzzyGains,
+    FuzzyPD,
+    make_controller,
+)
+from scara_pin.exceptions import ModelStructureError, ParameterError, StateError, URDFNotFoundError
+from scara_pin.model_checks import check_model, example_robot_urdf
+from scara_pin.robot import Arm, Robot
+from scara_pin.simulation import simulate
+from scara_pin.trajectory import JointSinusoid, QuinticTrajectory, scenario
+
+PANDA_URDF = "panda_description/urdf/panda.urdf"
+
+
+@pytest.fixture(scope="module")
+def panda() -> Arm:
+    return scara_pin.load_robot("panda")
+
+
+@pytest.fixture(scope="module")
+def ur5() -> Arm:
+    return scara_pin.load_robot("ur5")
+
+
+def test_panda_by_name_locks_the_fingers_and_keeps_their_mass(panda: Arm) -> None:
+    full = pin.buildModelFromUrdf(str(example_robot_urdf(PANDA_URDF)))
+    assert panda.nv == 7 and not isinstance(panda, Robot)
+    assert panda.joint_names == tuple(f"panda_joint{i}" for i in range(1, 8))
+    # buildReducedModel merges the locked fingers into the hand: the total mass is kept
+    total = sum(Y.mass for Y in list(full.inertias)[1:])
+    assert sum(panda.params.masses) == pytest.approx(total, rel=1e-12)
+    # at the locked finger position, the reduced model's gravity equals the full model's
+    q = np.array(panda.params.home)
+    g_full = pin.computeGeneralizedGravity(full, full.createData(), np.concatenate([q, [0.0, 0.0]]))
+    np.testing.assert_allclose(panda.gravity(q), g_full[:7], rtol=1e-12, atol=1e-12)
+
+
+def test_friction_and_armature_say_where_they_come_from(panda: Arm) -> None:
+    viscous, coulomb = panda.friction_coefficients
+    np.testing.assert_array_equal(viscous, np.full(7, 0.003))  # <dynamics damping="0.003">
+    np.testing.assert_array_equal(coulomb, np.zeros(7))
+    assert all(s == "URDF <dynamics damping friction>" for s in panda.params.friction_source)
+    assert panda.params.armature == (0.0,) * 7  # URDF cannot express it: an assumption
+    so101 = scara_pin.load_robot("so101")
+    assert all("assumption" in s for s in so101.params.friction_source)
+
+
+def test_an_unlocked_mimic_joint_is_refused() -> None:
+    path = example_robot_urdf(PANDA_URDF)
+    with pytest.raises(ModelStructureError, match="mimics 'panda_finger_joint1'"):
+        load_arm(path, locked={})
+    with pytest.raises(ModelStructureError, match="lock both"):
+        load_arm(path, locked={"panda_finger_joint1": 0.01})
+    with pytest.raises(ParameterError, match=r"lock it at 0\.01"):
+        load_arm(path, locked={"panda_finger_joint1": 0.01, "panda_finger_joint2": 0.0})
+    with pytest.raises(ParameterError, match="within its limits"):
+        load_arm("panda", locked={"panda_finger_joint1": 0.5, "panda_finger_joint2": 0.5})
+    with pytest.raises(ParameterError, match="cannot lock joint 'nope'"):
+        load_arm("ur5", locked={"nope": 0.0})
+
+
+def test_continuous_joints_become_unbounded_revolute_joints() -> None:
+    kinova = scara_pin.load_robot("kinova")
+    path = example_robot_urdf(ROBOTS["kinova"].urdf)
+    original = pin.buildModelFromUrdf(str(path))  # continuous joints: (cos, sin) in Pinocchio
+    assert original.nq == 9 and kinova.model.nq == kinova.nv == 6
+    assert kinova.params.continuous == ("j2s6s200_joint_1", "j2s6s200_joint_4", "j2s6s200_joint_6")
+    lo, hi = kinova.position_limits
+    assert np.isinf(lo[[0, 3, 5]]).all() and np.isinf(hi[[0, 3, 5]]).all()
+    rng = np.random.default_rng(3)
+    q = np.array(kinova.params.home) + rng.uniform(-0.3, 0.3, 6)
+    v, a = rng.normal(size=6), rng.normal(size=6)
+    q_orig = np.concatenate(
+        [
+            [np.cos(q[0]), np.sin(q[0])],
+            q[1:3],
+            [np.cos(q[3]), np.sin(q[3])],
+            [q[4]],
+            [np.cos(q[5]), np.sin(q[5])],
+        ]
+    )
+    tau_orig = pin.rnea(original, original.createData(), q_orig, v, a)
+    tau = kinova.inverse_dynamics(q, v, a) - kinova.friction(v)
+    np.testing.assert_allclose(tau, tau_orig, rtol=1e-11, atol=1e-11)
+
+
+def test_registry_status_and_check_model_on_every_available_arm() -> None:
+    available = [n for n in ROBOTS if robot_status(n) == "available"]
+    assert {"ur5", "panda", "kinova"} <= set(available)
+    for name in available:
+        assert check_model(example_robot_urdf(ROBOTS[name].urdf), samples=10).passed, name
+    # so100's gripper joint and link share the name "gripper": Pinocchio cannot lock it
+    assert robot_status("so100").startswith("refused: ModelStructureError")
+    with pytest.raises(ParameterError, match="unknown robot"):
+        robot_status("iiwa")
+
+
+def test_names_paths_and_the_thesis_arm() -> None:
+    assert isinstance(scara_pin.load_robot(), Robot)
+    assert isinstance(scara_pin.load_robot(scara_pin.URDF_PATH), Robot)
+    with pytest.raises(URDFNotFoundError, match="no robot named 'iiwa'"):
+        load_arm("iiwa")
+    with pytest.raises(ParameterError, match="thesis arm"):
+        with_mass_scale(scara_pin.load_robot(), 1.1)
+
+
+def test_arm_dynamics_shapes_and_identities(panda: Arm) -> None:
+    rng = np.random.default_rng(0)
+    q = np.array(panda.params.home) + rng.uniform(-0.2, 0.2, (5, 7))
+    v, a = rng.normal(size=(5, 7)), rng.normal(size=(5, 7))
+    tau = panda.inverse_dynamics(q, v, a)
+    assert tau.shape == (5, 7) and panda.mass_matrix(q).shape == (5, 7, 7)
+    np.testing.assert_allclose(panda.forward_dynamics(q, v, tau), a, atol=1e-9)
+    np.testing.assert_allclose(
+        np.stack([panda.inverse_dynamics(*x) for x in zip(q, v, a, strict=True)]), tau, atol=1e-12
+    )
+    with pytest.raises(StateError, match=r"\(7,\) or \(B, 7\)"):
+        panda.gravity(np.zeros(3))
+    assert panda.frame_position(q[0], "panda_hand").shape == (3,)
+
+
+def test_mass_scale_scales_gravity_and_inertia(panda: Arm) -> None:
+    heavy = with_mass_scale(panda, 1.1)
+    q = np.array(panda.params.home)
+    np.testing.assert_allclose(heavy.gravity(q), 1.1 * panda.gravity(q), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(heavy.mass_matrix(q), 1.1 * panda.mass_matrix(q), rtol=1e-12)
+    assert isinstance(heavy.params, ArmParameters) and heavy.params.mass_scale == pytest.approx(1.1)
+    assert heavy.params != panda.params  # a different plant: its own parallel group
+
+
+def test_the_thesis_arm_as_a_generic_arm_gives_the_thesis_run_bit_for_bit() -> None:
+    """The thesis Robot is one arm of the generic kind: the same URDF through load_arm (with the
+    thesis armature N²J and g0) runs the thesis loop to the same bits."""
+    robot = scara_pin.load_robot()
+    arm = load_arm(scara_pin.URDF_PATH, armature=robot.params.armature, g0=robot.params.g0)
+    np.testing.assert_array_equal(arm.friction_coefficients[0], robot.friction_coefficients[0])
+    thesis = FuzzyComputedTorque(robot)
+    a = simulate(robot, thesis, scenario("thesis"), 2.0)
+    b = simulate(arm, FuzzyComputedTorque(arm, gains=thesis.gains), scenario("thesis"), 2.0)
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.tau, b.tau)
+    assert (
+        thesis.batch_dynamics == "closed-form"
+        and FuzzyComputedTorque(arm, gains=thesis.gains).batch_dynamics == "pinocchio"
+    )
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+@pytest.mark.parametrize("mass_scale", [1.1, 0.9])
+def test_acceptance_fuzzy_ct_tracks_with_link_masses_10_percent_off(name: str, mass_scale: float) -> None:
+    """Issue 13 acceptance: steady max |e| <= 1e-3 rad per joint, torques within the URDF limits.
+
+    Gains: FuzzyGains.from_bandwidth(omega=80 rad/s, zeta=1, error_range=0.04 rad, thesis FIS);
+    trajectory: q_d = home + 0.2 sin(t) rad on every joint; 10 s at 1 ms, plant at rest at q_d(0).
+    """
+    nominal = scara_pin.load_robot(name)
+    plant = with_mass_scale(nominal, mass_scale)
+    gains = FuzzyGains.from_bandwidth(omega=80.0, joints=nominal.nv)
+    result = simulate(
+        plant, FuzzyComputedTorque(nominal, gains), JointSinusoid.around(nominal.params.home, 0.2, 1.0), 10.0
+    )
+    steady = np.abs(result.q_d - result.q)[result.t >= 1.0].max(axis=0)
+    assert np.all(steady <= 1e-3), steady
+    assert np.all(steady > 1e-6)  # the model error is felt: the check is not vacuous
+    assert np.all(np.abs(result.tau).max(axis=0) <= nominal.effort_limit)
+
+
+def test_every_controller_runs_an_n_joint_arm(panda: Arm) -> None:
+    plant = with_mass_scale(panda, 1.1)
+    traj = QuinticTrajectory(
+        start=panda.params.home, goal=tuple(np.array(panda.params.home) + 0.3), move_time=1.0
+    )
+    for ctrl in (make_controller(n, panda) for n in ("fuzzy-ct", "fuzzy-pd", "pid", "ct-pd")):
+        assert ctrl.joints == 7
+        r = simulate(plant, ctrl, traj, 2.0)
+        final = np.abs(r.q[-1] - np.array(traj.goal)).max()
+        assert final < 0.02, (ctrl.describe()["kind"], final)
+    with pytest.raises(ParameterError, match="thesis arm"):
+        make_controller("fuzzy-ct-i", panda)
+    with pytest.raises(ParameterError, match="3 joints but the model has 7"):
+        FuzzyComputedTorque(panda, FuzzyGains.from_bandwidth())
+    with pytest.raises(ParameterError, match="closed-form"):
+        ComputedTorquePD(panda, batch_dynamics="closed-form")
+    with pytest.raises(ParameterError, match=r"kp must be finite with shape \(7,\)"):
+        PID(kp=(1.0, 1.0, 1.0), ki=0.0, kd=0.0, gravity_model=panda)
+    assert FuzzyPD(gravity_model=panda).gains.joints == 7
+
+
+def test_a_batch_of_arms_equals_its_single_runs(panda: Arm) -> None:
+    plants = [with_mass_scale(panda, s) for s in (0.9, 1.0, 1.1)]
+    ctrl = FuzzyComputedTorque(panda, FuzzyGains.from_bandwidth(omega=40.0, joints=7))
+    traj = JointSinusoid.around(panda.params.home, 0.1, 2.0)
+    batch = simulate_batch(plants, ctrl, traj, 0.5)
+    for i, plant in enumerate(plants):
+        single = simulate(plant, ctrl, traj, 0.5)
+        np.testing.assert_allclose(batch.result(i).q, single.q, rtol=0, atol=1e-12)
+    assert batch.metadata[2]["plant"]["mass_scale"] == pytest.approx(1.1)
+
+
+def test_joint_sinusoid_is_n_joint_and_checked() -> None:
+    traj = JointSinusoid(center=(0.0, 1.0), amplitude=(0.1, 0.2), omega=(1.0, 2.0))
+    q, v, a = traj(np.linspace(0.0, 1.0, 11))
+    assert q.shape == v.shape == a.shape == (11, 2)
+    t, h = 0.3, 1e-6
+    np.testing.assert_allclose((traj(t + h)[0] - traj(t - h)[0]) / (2 * h), traj(t)[1], atol=1e-8)
+    np.testing.assert_allclose((traj(t + h)[1] - traj(t - h)[1]) / (2 * h), traj(t)[2], atol=1e-8)
+    with pytest.raises(ParameterError, match="one value per joint"):
+        JointSinusoid(center=(0.0, 1.0), amplitude=(0.1,), omega=(1.0, 2.0))
+    with pytest.raises(ParameterError, match="one value per joint"):
+        QuinticTrajectory(start=(0.0,) * 7, goal=(1.0,) * 6)
