@@ -133,6 +133,8 @@ class ArmParameters:
         assumption (0).
     home : tuple of float
         A configuration [rad or m] clear of the limits (the centre of default trajectories).
+    effort_limit : tuple of float
+        Joint effort limits from the URDF [N·m or N].
     g0 : float
         Gravity [m/s²] along -z (Pinocchio's default 9.81; an assumption).
     """
@@ -149,6 +151,7 @@ class ArmParameters:
     coulomb: tuple[float, ...]
     friction_source: tuple[str, ...]
     home: tuple[float, ...] = field(default=())
+    effort_limit: tuple[float, ...] = field(default=())
     g0: float = 9.81
 
 
@@ -347,6 +350,7 @@ def load_arm(
         coulomb=coulomb,
         friction_source=source,
         home=tuple(float(x) for x in home_q),
+        effort_limit=tuple(float(x) for x in model.effortLimit),
         g0=float(-model.gravity.linear[2]),
     )
 

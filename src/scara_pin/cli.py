@@ -25,6 +25,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from .cli_arm import add_commands as add_arm_commands
+from .cli_arm import add_track_options, track_arm
 from .cli_audit import add_command as add_audit_command
 from .cli_sweep import add_commands
 from .control import CONTROLLERS, FUZZY_CONTROLLERS
@@ -280,6 +282,8 @@ def _track(args: argparse.Namespace) -> int:
     from .tables import comparison_table, joint_units, metric_table, metrics_json
     from .trajectory import scenario
 
+    if args.robot or args.urdf:
+        return track_arm(args)
     if args.plot:
         _output("--plot", args.plot, _plot_formats(), "a figure")
     if args.html:
@@ -484,8 +488,10 @@ def _parser() -> argparse.ArgumentParser:
         "(.png, .pdf, .svg, ...; needs matplotlib)",
     )
     trk.add_argument("--html", metavar="OUT.html", help="write a standalone meshcat animation (.html)")
+    add_track_options(trk)
     trk.set_defaults(func=_track)
 
+    add_arm_commands(sub)
     ply = sub.add_parser(
         "play",
         help="play a saved result in the browser (live meshcat) or write standalone HTML",

@@ -98,6 +98,11 @@ class Controller(ABC):
         """JSON-ready definition (kind, gains, model) for result metadata."""
 
 
+THESIS_ERROR_RANGE = (0.04, 0.04, 0.01)
+"""Default error range of :meth:`FuzzyGains.from_bandwidth` for the thesis arm [rad, rad, m]
+(an assumption: the thesis gives no gains)."""
+
+
 @dataclass(frozen=True, init=False)
 class FuzzyGains:
     """The nine gains of the thesis block diagram (Fig. 4.3), per joint (3n for an arm of n joints).
@@ -140,7 +145,7 @@ class FuzzyGains:
         cls,
         omega: ArrayLike = 25.0,
         zeta: ArrayLike = 1.0,
-        error_range: ArrayLike | None = None,
+        error_range: ArrayLike = THESIS_ERROR_RANGE,
         fis: TSKFis | None = None,
         output_scale: ArrayLike = 1.0,
         joints: int | None = None,
@@ -160,10 +165,10 @@ class FuzzyGains:
             Closed-loop bandwidth ω in [rad/s] per joint.
         zeta : float or array
             Damping ratio ζ per joint.
-        error_range : float or array, optional
-            Error that saturates the universe, in [rad] or [m] per joint; default
-            (0.04, 0.04, 0.01) for the thesis arm (``joints`` None), 0.04 per joint otherwise
-            (an assumption).
+        error_range : float or array
+            Error that saturates the universe, in [rad] or [m] per joint; the default
+            :data:`THESIS_ERROR_RANGE` is the thesis arm's, and becomes 0.04 per joint when
+            ``joints`` is given (both assumptions).
         fis : TSKFis, optional
             The FIS (default :func:`thesis_fis`); its universe half-width and the slope of
             its output at the origin set the scaling.
@@ -181,8 +186,8 @@ class FuzzyGains:
         k2 = float(fis.evaluate(0.0, h2) - fis.evaluate(0.0, -h2)) / (2 * h2)
         if not (k1 > 0 and k2 > 0):
             raise ParameterError(f"the FIS output must increase with both inputs at 0, slopes {k1}, {k2}")
-        if error_range is None:
-            error_range = THESIS_ERROR_RANGE if joints is None else 0.04
+        if joints is not None and error_range is THESIS_ERROR_RANGE:  # the default, for n joints
+            error_range = 0.04
         n = 3 if joints is None else joints
         if not (isinstance(n, int) and n >= 1):
             raise ParameterError(f"joints must be a positive integer, got {joints!r}")
@@ -202,10 +207,6 @@ class FuzzyGains:
         e, r, o = (np.asarray(x).tolist() for x in (self.error, self.rate, self.output))
         return {"G1,G3,G5 (error)": e, "G2,G4,G6 (rate)": r, "G7,G8,G9 (output)": o}
 
-
-THESIS_ERROR_RANGE = (0.04, 0.04, 0.01)
-"""Default error range of :meth:`FuzzyGains.from_bandwidth` for the thesis arm [rad, rad, m]
-(an assumption: the thesis gives no gains)."""
 
 BatchDynamics = Literal["closed-form", "pinocchio"]
 
@@ -388,6 +389,10 @@ class FuzzyPD(Controller):
         }
 
 
+THESIS_PID = ((1800.0, 360.0, 3000.0), (6000.0, 1200.0, 10000.0), (150.0, 30.0, 250.0))
+"""Default kp, ki, kd of :class:`PID` for the thesis arm (assumptions; the thesis has no PID)."""
+
+
 class PID(Controller):
     """Decentralised PID, τ = Kp e + Ki ∫e dt + Kd ė (+ g_model(q)); ``u`` is τ without gravity.
 
@@ -406,26 +411,21 @@ class PID(Controller):
 
     def __init__(
         self,
-        kp: ArrayLike | None = None,
-        ki: ArrayLike | None = None,
-        kd: ArrayLike | None = None,
+        kp: ArrayLike = THESIS_PID[0],
+        ki: ArrayLike = THESIS_PID[1],
+        kd: ArrayLike = THESIS_PID[2],
         gravity_model: Arm | None = None,
         period: float = 1e-3,
     ) -> None:
-        if gravity_model is not None and not isinstance(gravity_model, Robot):
+        if gravity_model is not None and not isinstance(gravity_model, Robot):  # n-joint defaults
             inertia, omega = joint_inertia(gravity_model), 15.0
-            defaults: tuple[ArrayLike, ...] = (
-                inertia * omega**2,
-                inertia * omega**3 / 5.0,
-                2.0 * inertia * omega,
-            )
-        else:
-            defaults = ((1800.0, 360.0, 3000.0), (6000.0, 1200.0, 10000.0), (150.0, 30.0, 250.0))
+            arm = (inertia * omega**2, inertia * omega**3 / 5.0, 2.0 * inertia * omega)
+            kp, ki, kd = (a if g is t else g for g, t, a in zip((kp, ki, kd), THESIS_PID, arm, strict=True))
         n = None if gravity_model is None else gravity_model.nv
         self.kp, self.ki, self.kd = (
-            _gain(defaults[0] if kp is None else kp, "kp", n=n),
-            _gain(defaults[1] if ki is None else ki, "ki", positive=False, n=n),
-            _gain(defaults[2] if kd is None else kd, "kd", positive=False, n=n),
+            _gain(kp, "kp", n=n),
+            _gain(ki, "ki", positive=False, n=n),
+            _gain(kd, "kd", positive=False, n=n),
         )
         self.joints = _check_joints(self.kp, gravity_model, "kp")
         if not (self.ki.shape[-1] == self.kd.shape[-1] == self.joints):

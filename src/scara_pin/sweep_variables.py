@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .control import THESIS_ERROR_RANGE, FuzzyGains
+from .control import FuzzyGains
 from .exceptions import SweepSpecError, SweepStoreError
 from .limits import check_limit
 
@@ -87,8 +87,9 @@ VARIABLES: tuple[str, ...] = (
 
 _DISTRIBUTIONS = ("uniform", "loguniform", "normal", "choice")
 BANDWIDTH_DEFAULTS: dict[str, Any] = {
-    k: inspect.signature(FuzzyGains.from_bandwidth).parameters[k].default for k in ("omega", "zeta")
-} | {"error_range": THESIS_ERROR_RANGE}
+    k: inspect.signature(FuzzyGains.from_bandwidth).parameters[k].default
+    for k in ("omega", "zeta", "error_range")
+}
 """Defaults of :meth:`FuzzyGains.from_bandwidth` (the hand-set gains), for unset bandwidth variables."""
 
 

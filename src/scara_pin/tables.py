@@ -21,7 +21,7 @@ from .metrics import REFERENCE_ERRORS, TrackingMetrics
 
 if TYPE_CHECKING:
     from .model_checks import ModelCheckReport
-    from .robot import Robot
+    from .robot import Arm
     from .validation import CrossCheckReport
 
 __all__ = [
@@ -67,7 +67,7 @@ PRISMATIC = JointUnits("m", "m/s", "N")
 """Units of a prismatic joint."""
 
 
-def joint_units(robot: Robot) -> tuple[JointUnits, ...]:
+def joint_units(robot: Arm) -> tuple[JointUnits, ...]:
     """Units of each joint of ``robot``, from the Pinocchio joint types.
 
     Revolute joints (``JointModelR*``, ``RevoluteUnaligned``, unbounded ``RUB*``) give

@@ -1,0 +1,53 @@
+"""``scara-pin robots`` and ``scara-pin track --robot NAME | --urdf PATH``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from scara_pin.arms import ROBOTS
+from scara_pin.cli import main
+from scara_pin.model_checks import example_robot_urdf
+
+
+def test_robots_lists_every_arm_with_its_status(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["robots", "--json", "--samples", "5"]) == 0
+    rows = {r["name"]: r["status"] for r in json.loads(capsys.readouterr().out)["robots"]}
+    assert set(rows) == set(ROBOTS)
+    assert rows["panda"] == rows["ur5"] == "available"
+    assert rows["so100"].startswith("refused: ")
+
+
+def test_track_panda_meets_the_acceptance_from_the_cli(capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["track", "--robot", "panda", "--mass-error", "0.1", "--omega", "80", "--duration", "3", "--json"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["run"]["robot"] == "panda" and len(out["joints"]) == 7
+    assert all(e <= 1e-3 for e in out["steady_max_abs_position_error"])
+    assert all(j["max_abs_torque"] <= j["effort_limit"] for j in out["joints"])
+
+
+def test_track_any_urdf_and_the_controllers_side_by_side(capsys: pytest.CaptureFixture[str]) -> None:
+    ur5 = str(example_robot_urdf(ROBOTS["ur5"].urdf))
+    assert main(["track", "--urdf", ur5, "--duration", "1", "--compare", "--motion", "p2p"]) == 0
+    text = capsys.readouterr().out
+    assert "shoulder_pan_joint" in text and "ct-pd (this run)" in text
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--robot", "panda", "--payload", "1"], "--payload is a thesis-arm option"),
+        (["--robot", "panda", "--controller", "fuzzy-ct-i"], "is for the thesis arm"),
+        (["--robot", "panda", "--plot", "x.png"], "--plot and --html show the thesis arm"),
+        (["--robot", "panda", "--amplitude", "3"], "leaves the joint limits"),
+        (["--robot", "ur5", "--urdf", "x.urdf"], "not both"),
+        (["--urdf", str(example_robot_urdf(ROBOTS["panda"].urdf))], "mimics 'panda_finger_joint1'"),
+    ],
+)
+def test_track_arm_bad_input_exits_two(
+    args: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["track", *args, "--duration", "0.01"]) == 2
+    assert message in capsys.readouterr().err
