@@ -21,7 +21,7 @@ from scara_pin.exceptions import ModelStructureError, ParameterError, StateError
 from scara_pin.model_checks import check_model, example_robot_urdf
 from scara_pin.robot import Arm, Robot
 from scara_pin.simulation import simulate
-from scara_pin.trajectory import JointSinusoid, QuinticTrajectory, scenario
+from scara_pin.trajectory import ArmCircle, JointSinusoid, QuinticTrajectory, scenario
 
 PANDA_URDF = "panda_description/urdf/panda.urdf"
 
@@ -222,3 +222,26 @@ def test_joint_sinusoid_is_n_joint_and_checked() -> None:
         JointSinusoid(center=(0.0, 1.0), amplitude=(0.1,), omega=(1.0, 2.0))
     with pytest.raises(ParameterError, match="one value per joint"):
         QuinticTrajectory(start=(0.0,) * 7, goal=(1.0,) * 6)
+
+
+def test_arm_circle_by_clik_follows_the_circle_and_is_tracked(panda: Arm) -> None:
+    circle = ArmCircle(panda, "panda_hand", radius=0.1, omega=1.0, duration=3.0)
+    t = np.linspace(0.0, 3.0, 61)
+    q, v, _ = circle(t)
+    x = panda.frame_position(q, "panda_hand")
+    x0 = x[0]
+    expected = x0 + 0.1 * np.stack([np.cos(t) - 1.0, np.sin(t), 0.0 * t], axis=-1)
+    assert circle.ik_error < 1e-8
+    np.testing.assert_allclose(x, expected, atol=1e-8)
+    # q̇_d is the derivative of q_d (central differences between stored samples)
+    h = 1e-3
+    fd = (circle(t[1:-1] + h)[0] - circle(t[1:-1] - h)[0]) / (2 * h)
+    np.testing.assert_allclose(fd, v[1:-1], atol=1e-6)
+    with pytest.raises(StateError, match="longer duration"):
+        circle(3.5)
+    with pytest.raises(ParameterError, match="no frame"):
+        ArmCircle(panda, "nope", duration=0.1)
+    loop = FuzzyComputedTorque(panda, FuzzyGains.from_bandwidth(omega=80.0, joints=7))
+    run = simulate(with_mass_scale(panda, 1.1), loop, circle, 3.0)
+    ee = panda.frame_position(run.q, "panda_hand") - panda.frame_position(run.q_d, "panda_hand")
+    assert np.linalg.norm(ee, axis=1)[run.t >= 1.0].max() < 5e-4  # [m]

@@ -33,6 +33,10 @@ def test_track_any_urdf_and_the_controllers_side_by_side(capsys: pytest.CaptureF
     assert main(["track", "--urdf", ur5, "--duration", "1", "--compare", "--motion", "p2p"]) == 0
     text = capsys.readouterr().out
     assert "shoulder_pan_joint" in text and "ct-pd (this run)" in text
+    circle = ["track", "--robot", "ur5", "--motion", "circle", "--frame", "tool0", "--amplitude", "0.05"]
+    assert main([*circle, "--duration", "0.5", "--json"]) == 0
+    run = json.loads(capsys.readouterr().out)["run"]
+    assert run["trajectory"]["kind"] == "ArmCircle" and run["trajectory"]["ik_error"] < 1e-8
 
 
 @pytest.mark.parametrize(

@@ -5,6 +5,8 @@ Quick start::
     import scara_pin
     robot = scara_pin.load_robot()          # the shipped URDF, scara_pin.URDF_PATH
     report = scara_pin.cross_check()        # closed form vs Pinocchio vs yourdfpy
+    panda = scara_pin.load_robot("panda")   # any example-robot-data arm by name (an Arm)
+    arm = scara_pin.load_arm("my_arm.urdf") # or any fixed-base URDF
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from .arms import load_arm
 from .errata import ERRATA, Erratum
 from .exceptions import (
     MissingDependencyError,
@@ -25,7 +28,7 @@ from .exceptions import (
 )
 from .model_checks import ModelCheckReport, check_model
 from .parameters import THESIS_G0, ScaraParameters
-from .robot import Robot, load_robot
+from .robot import Arm, Robot, load_robot
 from .validation import CrossCheckReport, cross_check
 
 try:
@@ -40,6 +43,7 @@ __all__ = [
     "ERRATA",
     "THESIS_G0",
     "URDF_PATH",
+    "Arm",
     "CrossCheckReport",
     "Erratum",
     "MissingDependencyError",
@@ -56,5 +60,6 @@ __all__ = [
     "__version__",
     "check_model",
     "cross_check",
+    "load_arm",
     "load_robot",
 ]

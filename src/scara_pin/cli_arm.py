@@ -15,15 +15,18 @@ import sys
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 from .exceptions import ParameterError
 from .json_output import finite_json
 
 __all__ = ["add_commands", "add_track_options", "track_arm"]
 
-MOTIONS = ("sinusoid", "p2p")
+MOTIONS = ("sinusoid", "p2p", "circle")
 """Desired motions of ``track --robot``: :class:`~scara_pin.trajectory.JointSinusoid` or
-:class:`~scara_pin.trajectory.QuinticTrajectory` around the home configuration."""
+:class:`~scara_pin.trajectory.QuinticTrajectory` around the home configuration, or a Cartesian
+circle of ``--frame`` (radius ``--amplitude`` in m) by differential IK
+(:class:`~scara_pin.trajectory.ArmCircle`)."""
 
 
 def add_commands(sub: Any) -> None:
@@ -57,11 +60,12 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
         type=float,
         default=0.2,
         metavar="RAD",
-        help="amplitude (or p2p step) per joint [rad or m]",
+        help="amplitude (or p2p step) per joint [rad or m]; circle radius [m]",
     )
     group.add_argument(
-        "--frequency", type=float, default=1.0, metavar="RAD/S", help="sinusoid frequency [rad/s]"
+        "--frequency", type=float, default=1.0, metavar="RAD/S", help="sinusoid or circle frequency [rad/s]"
     )
+    group.add_argument("--frame", help="the frame that runs --motion circle (default: the arm's last link)")
     group.add_argument(
         "--omega",
         type=float,
@@ -113,7 +117,7 @@ def track_arm(args: argparse.Namespace) -> int:
     from .metrics import tracking_metrics
     from .simulation import simulate
     from .tables import comparison_table, joint_units, metric_table, metrics_json
-    from .trajectory import JointSinusoid, QuinticTrajectory
+    from .trajectory import ArmCircle, JointSinusoid, QuinticTrajectory
 
     if args.robot and args.urdf:
         raise ParameterError("give --robot NAME or --urdf PATH, not both")
@@ -142,11 +146,16 @@ def track_arm(args: argparse.Namespace) -> int:
     home = np.asarray(nominal.params.home)
     if args.motion == "sinusoid":
         trajectory: Any = JointSinusoid.around(home, args.amplitude, args.frequency)
-    else:
+    elif args.motion == "p2p":
         trajectory = QuinticTrajectory(start=tuple(home), goal=tuple(home + args.amplitude), move_time=2.0)
+    else:
+        frame = args.frame or [f.name for f in nominal.model.frames if f.type == pin.FrameType.BODY][-1]
+        trajectory = ArmCircle(
+            nominal, frame, radius=args.amplitude, omega=args.frequency, duration=args.duration
+        )
     lo, hi = nominal.position_limits
     reach = np.stack([home - abs(args.amplitude), home + abs(args.amplitude)])  # the motion's extremes
-    if np.any(reach < lo) or np.any(reach > hi):
+    if args.motion != "circle" and (np.any(reach < lo) or np.any(reach > hi)):
         raise ParameterError(
             f"the desired motion leaves the joint limits of {nominal.params.name}: lower --amplitude"
         )

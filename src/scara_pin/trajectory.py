@@ -12,7 +12,9 @@ time derivatives.
 - :class:`CircleTrajectory` — a Cartesian circle of the end effector through the closed-form
   IK (as in the thesis's ref. [1]);
 - :class:`QuinticTrajectory` — a rest-to-rest quintic point-to-point move (any n);
-- :class:`JointSinusoid` — q_i = c_i + A_i sin(ω_i t) for any n (a generic arm's default).
+- :class:`JointSinusoid` — q_i = c_i + A_i sin(ω_i t) for any n (a generic arm's default);
+- :class:`ArmCircle` — a Cartesian circle of any arm's frame through Pinocchio closed-loop
+  differential IK (CLIK).
 """
 
 from __future__ import annotations
@@ -26,9 +28,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import closed_form as cf
 from .exceptions import ParameterError, StateError
+from .limits import check_steps
 from .parameters import ScaraParameters
+from .robot import Arm
 
 __all__ = [
+    "ArmCircle",
     "CircleTrajectory",
     "JointSinusoid",
     "QuinticTrajectory",
@@ -283,3 +288,154 @@ def scenario(name: str, params: ScaraParameters | None = None) -> Trajectory:
     if name == "p2p":
         return QuinticTrajectory()
     raise ParameterError(f"unknown scenario {name!r}; choose thesis, circle or p2p")
+
+
+@dataclass(frozen=True, eq=False)
+class ArmCircle(Trajectory):
+    """A horizontal circle of an arm's frame, mapped to joints by closed-loop differential IK.
+
+    The frame starts at its position x0 at the home configuration and runs the circle
+    x_d(t) = x0 + r (cos ωt - 1, sin ωt, 0) (centre x0 - r e_x, in the base frame). The joint
+    motion integrates the CLIK law (Pinocchio's frame Jacobian J, position rows, in the
+    base-aligned frame)
+
+        q̇ = J⁺ (ẋ_d + K (x_d - x(q))) + (I - J⁺ J) K_0 (q_home - q),
+
+    with the damped pseudo-inverse J⁺ = Jᵀ (J Jᵀ + λ I)⁻¹ and the null-space term pulling a
+    redundant arm towards its home posture, by RK4 at ``step``; q̇_d is the law itself at the
+    stored states and q̈_d its central difference. ``traj(t)`` interpolates (cubic Hermite for
+    q_d, linear for q̇_d and q̈_d); the simulation samples fall on the stored grid. Pinocchio's
+    CLIK, not ``pin-pink``: the circle needs no inequality constraints, so a QP solver (pink's
+    qpsolvers back end) would add a dependency and nothing else.
+
+    Parameters
+    ----------
+    arm : Arm
+        The arm (its model is read, not changed).
+    frame : str
+        A link or joint frame of the arm, e.g. ``"panda_hand"`` or ``"tool0"``.
+    radius : float
+        Radius r in [m].
+    omega : float
+        Angular rate ω in [rad/s].
+    duration : float
+        Time span of the stored motion in [s] (a simulation must not run longer).
+    step : float
+        Integration step of the CLIK law in [s] (the control period by default).
+    gain : float
+        K, the position feedback of CLIK, in [1/s].
+    posture_gain : float
+        K_0, the null-space pull towards home, in [1/s].
+    damping : float
+        λ of the damped pseudo-inverse in [m²].
+
+    Attributes
+    ----------
+    ik_error : float
+        Largest |x(q_d) - x_d| over the stored motion in [m] (how well the joints follow the
+        circle).
+    """
+
+    arm: Arm
+    frame: str
+    radius: float = 0.05
+    omega: float = 1.0
+    duration: float = 10.0
+    step: float = 1e-3
+    gain: float = 50.0
+    posture_gain: float = 1.0
+    damping: float = 1e-8
+    name: str = field(default="arm-circle", init=False)
+    ik_error: float = field(default=0.0, init=False)
+    _table: tuple[Array, Array, Array] = field(default=(), init=False, repr=False)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        import pinocchio as pin
+
+        for what, value in (("radius", self.radius), ("duration", self.duration), ("step", self.step)):
+            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0.0):
+                raise ParameterError(f"{what} must be a positive number, got {value!r}")
+        if not self.arm.model.existFrame(self.frame):
+            raise ParameterError(f"the arm has no frame {self.frame!r}")
+        check_steps(self.duration / self.step, f"an ArmCircle of {self.duration:g} s at step {self.step:g} s")
+        steps = round(self.duration / self.step)
+        model = self.arm.model
+        data = model.createData()
+        fid = model.getFrameId(self.frame)
+        home = np.asarray(getattr(self.arm.params, "home", ()) or np.zeros(model.nv), dtype=np.float64)
+        pin.framesForwardKinematics(model, data, home)
+        x0 = np.array(data.oMf[fid].translation)
+        r, w = float(self.radius), float(self.omega)
+
+        def target(t: float) -> tuple[Array, Array]:
+            c, s = np.cos(w * t), np.sin(w * t)
+            return x0 + r * np.array([c - 1.0, s, 0.0]), r * w * np.array([-s, c, 0.0])
+
+        def law(t: float, q: Array) -> tuple[Array, float]:
+            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+            x = data.oMf[fid].translation
+            xd, dxd = target(t)
+            pinv = J.T @ np.linalg.inv(J @ J.T + self.damping * np.eye(3))
+            qd = pinv @ (dxd + self.gain * (xd - x)) + (np.eye(model.nv) - pinv @ J) @ (
+                self.posture_gain * (home - q)
+            )
+            return qd, float(np.linalg.norm(xd - x))
+
+        h = float(self.step)
+        qs, vs = np.empty((steps + 1, model.nv)), np.empty((steps + 1, model.nv))
+        q, worst = home.copy(), 0.0
+        for k in range(steps + 1):
+            t = k * h
+            vs[k], err = law(t, q)
+            qs[k] = q
+            worst = max(worst, err)
+            if k == steps:
+                break
+            k2 = law(t + h / 2, q + h / 2 * vs[k])[0]
+            k3 = law(t + h / 2, q + h / 2 * k2)[0]
+            k4 = law(t + h, q + h * k3)[0]
+            q = q + h / 6 * (vs[k] + 2 * k2 + 2 * k3 + k4)
+        accs = np.gradient(vs, h, axis=0)
+        lo, hi = self.arm.position_limits
+        if np.any(qs < lo) or np.any(qs > hi):
+            raise ParameterError(
+                f"the circle of radius {r:g} m takes the arm past its joint limits: make it smaller"
+            )
+        object.__setattr__(self, "_table", (qs, vs, accs))
+        object.__setattr__(self, "ik_error", worst)
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s] (0 <= t <= duration)."""
+        ta = _times(t)
+        qs, vs, accs = self._table
+        h, last = float(self.step), qs.shape[0] - 1
+        if np.any(ta < 0.0) or np.any(ta > last * h * (1 + 1e-12)):
+            raise StateError(f"ArmCircle holds t in [0, {last * h:g}] s; build it with a longer duration")
+        x = np.clip(ta / h, 0.0, last)
+        k = np.minimum(np.floor(x).astype(np.intp), max(last - 1, 0))
+        f = (x - k)[..., None]
+        k1 = np.minimum(k + 1, last)
+        f2, f3 = f * f, f * f * f
+        q = (
+            (2 * f3 - 3 * f2 + 1) * qs[k]
+            + (f3 - 2 * f2 + f) * h * vs[k]
+            + (-2 * f3 + 3 * f2) * qs[k1]
+            + (f3 - f2) * h * vs[k1]
+        )
+        return q, (1 - f) * vs[k] + f * vs[k1], (1 - f) * accs[k] + f * accs[k1]
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description (the arm by name, the IK's accuracy)."""
+        return {
+            "kind": type(self).__name__,
+            "arm": getattr(self.arm.params, "name", type(self.arm).__name__),
+            "frame": self.frame,
+            "radius": self.radius,
+            "omega": self.omega,
+            "duration": self.duration,
+            "step": self.step,
+            "gain": self.gain,
+            "posture_gain": self.posture_gain,
+            "damping": self.damping,
+            "ik_error": self.ik_error,
+        }
