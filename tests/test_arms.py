@@ -102,7 +102,7 @@ def test_registry_status_and_check_model_on_every_available_arm() -> None:
     available = [n for n in ROBOTS if robot_status(n) == "available"]
     assert {"ur5", "panda", "kinova"} <= set(available)
     for name in available:
-        assert check_model(example_robot_urdf(ROBOTS[name].urdf), samples=10).passed, name
+        assert check_model(example_robot_urdf(ROBOTS[name].urdf)).passed, name
     # so100's gripper joint and link share the name "gripper": Pinocchio cannot lock it
     assert robot_status("so100").startswith("refused: ModelStructureError")
     with pytest.raises(ParameterError, match="unknown robot"):
@@ -176,7 +176,8 @@ def test_acceptance_fuzzy_ct_tracks_with_link_masses_10_percent_off(name: str, m
     steady = np.abs(result.q_d - result.q)[result.t >= 1.0].max(axis=0)
     assert np.all(steady <= 1e-3), steady
     assert np.all(steady > 1e-6)  # the model error is felt: the check is not vacuous
-    assert np.all(np.abs(result.tau).max(axis=0) <= nominal.effort_limit)
+    # recorded efforts are saturated at the limits: strictly below means the limit was never hit
+    assert np.all(np.abs(result.tau).max(axis=0) < 0.9 * nominal.effort_limit)
 
 
 def test_every_controller_runs_an_n_joint_arm(panda: Arm) -> None:

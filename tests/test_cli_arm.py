@@ -25,7 +25,7 @@ def test_track_panda_meets_the_acceptance_from_the_cli(capsys: pytest.CaptureFix
     out = json.loads(capsys.readouterr().out)
     assert out["run"]["robot"] == "panda" and len(out["joints"]) == 7
     assert all(e <= 1e-3 for e in out["steady_max_abs_position_error"])
-    assert all(j["max_abs_torque"] <= j["effort_limit"] for j in out["joints"])
+    assert all(j["max_abs_torque"] < 0.9 * j["effort_limit"] for j in out["joints"])  # never saturated
 
 
 def test_track_any_urdf_and_the_controllers_side_by_side(capsys: pytest.CaptureFixture[str]) -> None:
@@ -55,3 +55,8 @@ def test_track_arm_bad_input_exits_two(
 ) -> None:
     assert main(["track", *args, "--duration", "0.01"]) == 2
     assert message in capsys.readouterr().err
+
+
+def test_robots_bad_samples_exits_two(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["robots", "--samples", "0"]) == 2
+    assert "--samples must be an integer >= 1" in capsys.readouterr().err

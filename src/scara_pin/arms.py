@@ -394,7 +394,7 @@ def with_mass_scale(arm: Arm, factor: float) -> Arm:
 
 
 @cache
-def robot_status(name: str, samples: int = 20) -> str:
+def robot_status(name: str, samples: int = 50) -> str:
     """``"available"``, or why the named arm is refused here (missing, invalid, fails checks).
 
     Available means: the URDF is installed, :func:`load_arm` builds it, it has positive effort

@@ -39,7 +39,7 @@ def add_commands(sub: Any) -> None:
         "and passes check_model with --samples random states), or refused with the reason.",
     )
     rob.add_argument("--json", action="store_true", help="print one JSON object")
-    rob.add_argument("--samples", type=int, default=20, help="random states of check_model per arm [-]")
+    rob.add_argument("--samples", type=int, default=50, help="random states of check_model per arm [-]")
     rob.set_defaults(func=_robots)
 
 
@@ -77,8 +77,10 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
 
 def _robots(args: argparse.Namespace) -> int:
     from .arms import ROBOTS, robot_status
+    from .limits import check_count
 
-    rows = {name: robot_status(name, args.samples) for name in ROBOTS}
+    samples = check_count("--samples", args.samples, limit="sample_size")
+    rows = {name: robot_status(name, samples) for name in ROBOTS}
     if args.json:
         print(
             finite_json(
