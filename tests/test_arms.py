@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 import scara_pin
-from scara_pin.arms import ROBOTS, ArmParameters, load_arm, robot_status, with_mass_scale
+from scara_pin.arms import ROBOTS, ArmParameters, load_arm, robot_status, with_mass_scale, with_payload
 from scara_pin.batch import simulate_batch
 from scara_pin.control import (
     PID,
@@ -246,3 +246,20 @@ def test_arm_circle_by_clik_follows_the_circle_and_is_tracked(panda: Arm) -> Non
     run = simulate(with_mass_scale(panda, 1.1), loop, circle, 3.0)
     ee = panda.frame_position(run.q, "panda_hand") - panda.frame_position(run.q_d, "panda_hand")
     assert np.linalg.norm(ee, axis=1)[run.t >= 1.0].max() < 5e-4  # [m]
+
+
+def test_payload_adds_its_weight_through_the_frame_jacobian(panda: Arm) -> None:
+    q = np.array(panda.params.home) + 0.1
+    loaded = with_payload(panda, 2.0, "panda_hand")
+    data = panda.model.createData()
+    J = pin.computeFrameJacobian(
+        panda.model, data, q, panda.model.getFrameId("panda_hand"), pin.LOCAL_WORLD_ALIGNED
+    )
+    expected = J[:3].T @ (2.0 * np.array([0.0, 0.0, 9.81]))  # the point mass's weight, mapped to joints
+    np.testing.assert_allclose(loaded.gravity(q) - panda.gravity(q), expected, atol=1e-12)
+    assert sum(loaded.params.masses) == pytest.approx(sum(panda.params.masses) + 2.0)
+    assert loaded.params.payload == (("panda_hand", 2.0),)
+    with pytest.raises(ParameterError, match="no frame"):
+        with_payload(panda, 1.0, "nope")
+    with pytest.raises(ParameterError, match=">= 0 kg"):
+        with_payload(panda, -1.0)

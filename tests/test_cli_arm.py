@@ -21,9 +21,11 @@ def test_robots_lists_every_arm_with_its_status(capsys: pytest.CaptureFixture[st
 
 def test_track_panda_meets_the_acceptance_from_the_cli(capsys: pytest.CaptureFixture[str]) -> None:
     args = ["track", "--robot", "panda", "--mass-error", "0.1", "--omega", "80", "--duration", "3", "--json"]
+    args += ["--payload", "0.5", "--frame", "panda_hand"]
     assert main(args) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["run"]["robot"] == "panda" and len(out["joints"]) == 7
+    assert out["run"]["plant"]["payload"] == [{"frame": "panda_hand", "mass": 0.5, "unit": "kg"}]
     assert all(e <= 1e-3 for e in out["steady_max_abs_position_error"])
     assert all(j["max_abs_torque"] < 0.9 * j["effort_limit"] for j in out["joints"])  # never saturated
 
@@ -42,7 +44,9 @@ def test_track_any_urdf_and_the_controllers_side_by_side(capsys: pytest.CaptureF
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--robot", "panda", "--payload", "1"], "--payload is a thesis-arm option"),
+        (["--robot", "panda", "--reading", "degrees"], "--reading is a thesis-arm option"),
+        (["--robot", "panda", "--payload", "1", "--frame", "nope"], "no frame 'nope'"),
+        (["--robot", "so101", "--payload", "50"], "the arm cannot hold this load"),
         (["--robot", "panda", "--controller", "fuzzy-ct-i"], "is for the thesis arm"),
         (["--robot", "panda", "--plot", "x.png"], "--plot and --html show the thesis arm"),
         (["--robot", "panda", "--amplitude", "3"], "leaves the joint limits"),

@@ -47,6 +47,7 @@ __all__ = [
     "load_arm",
     "robot_status",
     "with_mass_scale",
+    "with_payload",
 ]
 
 Array = NDArray[np.float64]
@@ -135,6 +136,8 @@ class ArmParameters:
         A configuration [rad or m] clear of the limits (the centre of default trajectories).
     effort_limit : tuple of float
         Joint effort limits from the URDF [N·m or N].
+    payload : tuple of (str, float)
+        Point masses added by :func:`with_payload`: (frame, mass [kg]).
     g0 : float
         Gravity [m/s²] along -z (Pinocchio's default 9.81; an assumption).
     """
@@ -152,6 +155,7 @@ class ArmParameters:
     friction_source: tuple[str, ...]
     home: tuple[float, ...] = field(default=())
     effort_limit: tuple[float, ...] = field(default=())
+    payload: tuple[tuple[str, float], ...] = field(default=())
     g0: float = 9.81
 
 
@@ -419,3 +423,39 @@ def robot_status(name: str, samples: int = 50) -> str:
     if not (np.all(arm.effort_limit > 0) and np.all(arm.velocity_limit > 0)):
         return "refused: the URDF gives no positive effort or speed limit for every joint"
     return "available"
+
+
+def with_payload(arm: Arm, mass: float, frame: str | None = None) -> Arm:
+    """Return a copy of a generic arm carrying a point mass at the origin of ``frame``.
+
+    The mass [kg] joins the inertia of the link that carries the frame (default: the arm's
+    last link frame), e.g. a load in a gripper.
+
+    Raises
+    ------
+    ParameterError
+        If ``mass`` is not a finite number >= 0, the frame does not exist, or ``arm`` is not
+        a generic arm (the thesis arm: :meth:`ScaraParameters.with_payload`).
+    """
+    if not isinstance(arm.params, ArmParameters):
+        raise ParameterError(
+            "with_payload takes a generic arm; for the thesis arm use ScaraParameters.with_payload"
+        )
+    if not (isinstance(mass, int | float) and math.isfinite(mass) and mass >= 0.0):
+        raise ParameterError(f"the payload must be a mass >= 0 kg, got {mass!r}")
+    model = pin.Model(arm.model)
+    bodies = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+    name = bodies[-1] if frame is None else frame
+    if not (isinstance(name, str) and model.existFrame(name)):
+        raise ParameterError(f"no frame {name!r} to carry the payload; links: {bodies}")
+    f = model.frames[model.getFrameId(name)]
+    point = pin.Inertia(float(mass), np.zeros(3), np.zeros((3, 3)))
+    model.inertias[f.parentJoint] = model.inertias[f.parentJoint] + f.placement.act(point)
+    params = replace(
+        arm.params,
+        masses=tuple(float(Y.mass) for Y in list(model.inertias)[1:]),
+        payload=(*arm.params.payload, (name, float(mass))),
+    )
+    return Arm(
+        model, params, arm.urdf_text, arm.urdf_path, arm.friction_coefficients, lambda: arm.visual_model
+    )

@@ -203,7 +203,7 @@ def _check_static_load(plant: Any, trajectory: Any, args: argparse.Namespace) ->
     )
     p = plant.params
     hint = ""
-    if args.payload > 0 and over == [2]:
+    if args.payload > 0 and over == [2] and hasattr(p, "m3"):  # the thesis arm
         most = limit[2] / p.g0 - (p.m3 - args.payload)
         hint = f"; --payload must be < {most:.3g} kg for this arm"
     raise ParameterError(

@@ -49,8 +49,8 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
 
     group = trk.add_argument_group(
         "any arm",
-        "run a generic arm instead of the thesis arm (the thesis options --payload, "
-        "--reading, --scenario, --plot and --html do not apply)",
+        "run a generic arm instead of the thesis arm (the thesis options --reading, --scenario, "
+        "--plot and --html do not apply; --payload KG sits at --frame, default the arm's last link)",
     )
     group.add_argument("--robot", choices=tuple(ROBOTS), help="a named arm (see `scara-pin robots`)")
     group.add_argument("--urdf", metavar="PATH", help="any fixed-base arm's URDF")
@@ -114,7 +114,7 @@ def _arm_controller(name: str, nominal: Any, args: argparse.Namespace, fis: Any)
 
 def track_arm(args: argparse.Namespace) -> int:
     """Run ``scara-pin track --robot NAME | --urdf PATH`` (see the module docstring)."""
-    from .arms import load_arm, with_mass_scale
+    from .arms import load_arm, with_mass_scale, with_payload
     from .control import ARM_CONTROLLERS
     from .metrics import tracking_metrics
     from .simulation import simulate
@@ -124,14 +124,11 @@ def track_arm(args: argparse.Namespace) -> int:
     if args.robot and args.urdf:
         raise ParameterError("give --robot NAME or --urdf PATH, not both")
     for option, value, default in (
-        ("--payload", args.payload, 0.0),
         ("--reading", args.reading, "acceleration"),
         ("--scenario", args.scenario, "thesis"),
     ):
         if value != default:
-            raise ParameterError(
-                f"{option} is a thesis-arm option; with --robot/--urdf use --mass-error and --motion"
-            )
+            raise ParameterError(f"{option} is a thesis-arm option; with --robot/--urdf use --motion")
     if args.plot or args.html:
         raise ParameterError("--plot and --html show the thesis arm; for an arm use --save and --json")
     if args.save:
@@ -145,6 +142,8 @@ def track_arm(args: argparse.Namespace) -> int:
         fis = load_fis(args.fis)
     nominal = load_arm(args.robot or args.urdf)
     plant = with_mass_scale(nominal, 1.0 + args.mass_error)
+    if args.payload > 0.0:
+        plant = with_payload(plant, args.payload, args.frame)
     home = np.asarray(nominal.params.home)
     if args.motion == "sinusoid":
         trajectory: Any = JointSinusoid.around(home, args.amplitude, args.frequency)
@@ -190,7 +189,12 @@ def track_arm(args: argparse.Namespace) -> int:
         "trajectory": trajectory.describe(),
         "duration": {"value": args.duration, "unit": "s"},
         "dt": {"value": args.dt, "unit": "s"},
-        "plant": {"mass_scale": 1.0 + args.mass_error, "noise_std": args.noise, "seed": args.seed},
+        "plant": {
+            "mass_scale": 1.0 + args.mass_error,
+            "payload": [{"frame": f, "mass": m, "unit": "kg"} for f, m in plant.params.payload],
+            "noise_std": args.noise,
+            "seed": args.seed,
+        },
         "friction_source": list(nominal.params.friction_source),
         "assumptions": "home configuration, armature 0, g0 = 9.81 m/s², friction absent from the URDF = 0",
     }
