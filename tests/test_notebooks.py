@@ -49,6 +49,7 @@ EXPECTED = [
     "05_playback",
     "06_tuning_and_sweeps",
     "07_symbolic_audit",
+    "08_any_robot",
     "09_adaptive_and_fis",
     "10_reproduction",
 ]
@@ -58,6 +59,7 @@ FIGURES = {
     "03_thesis_reproduction": 3,
     "04_robustness": 5,
     "06_tuning_and_sweeps": 2,
+    "08_any_robot": 3,
     "09_adaptive_and_fis": 2,
     "10_reproduction": 2,
 }
