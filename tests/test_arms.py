@@ -263,3 +263,14 @@ def test_payload_adds_its_weight_through_the_frame_jacobian(panda: Arm) -> None:
         with_payload(panda, 1.0, "nope")
     with pytest.raises(ParameterError, match=">= 0 kg"):
         with_payload(panda, -1.0)
+
+
+def test_the_typed_names_are_the_registry() -> None:
+    from typing import get_args
+
+    from scara_pin.robot import RobotName
+
+    assert set(get_args(RobotName)) == set(ROBOTS)
+    assert (
+        len(scara_pin.load_robot("panda").visual_model.geometryObjects) > 0
+    )  # meshes found via package dirs
