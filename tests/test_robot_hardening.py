@@ -43,8 +43,8 @@ def test_overflowing_parameters_are_refused(field: str) -> None:
 @pytest.mark.parametrize(
     "call",
     [
-        lambda: load_robot(params="thesis"),  # type: ignore[arg-type]
-        lambda: load_robot(42),  # type: ignore[arg-type]
+        lambda: load_robot(params="thesis"),  # type: ignore[call-overload]
+        lambda: load_robot(42),  # type: ignore[call-overload]
         lambda: cross_check(samples="10"),  # type: ignore[arg-type]
         lambda: cross_check(samples=None),  # type: ignore[arg-type]
         lambda: cross_check(seed=-1),

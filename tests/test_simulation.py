@@ -176,8 +176,9 @@ def test_batch_metrics_only_matches_full(robot: Robot) -> None:
 def test_metrics_do_not_depend_on_blocks_or_batch_size() -> None:
     """The accumulators give the same bits however samples are split into blocks or robots."""
     rng = np.random.default_rng(3)
-    e, de, tau = rng.normal(size=(3, 900, 5, 3))
-    t = np.arange(900) * 1e-3 + 0.5
+    data = rng.normal(size=(3, 900, 5, 3))
+    e, de, tau = data[0], data[1], data[2]
+    t = 0.5 + 1e-3 * np.arange(900, dtype=np.float64)
     results = []
     for block in (1, 8, 37, 512, 900):
         acc = MetricAccumulator(5, 3, steady_from=1.0)

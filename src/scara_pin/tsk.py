@@ -500,7 +500,6 @@ def _as_inputs(x1: ArrayLike, x2: ArrayLike) -> tuple[FloatArray, FloatArray, tu
     return a1, a2, shape
 
 
-@functools.cache
 def thesis_fis(and_method: AndMethod = "min") -> TSKFis:
     """Return the thesis controller: Table 3.1 / App. B.2 rules, 5 terms per input, AND = min.
 
@@ -512,6 +511,11 @@ def thesis_fis(and_method: AndMethod = "min") -> TSKFis:
     PL right shoulder (0 at 45, 1 at >= 90). Output constants: :data:`THESIS_OUTPUT_CONSTANTS`.
     The rule table is ``clip(i + j - 2, 0, 4)``, tested against the printed Table 3.1.
     """
+    return _thesis_fis(and_method)
+
+
+@functools.cache
+def _thesis_fis(and_method: AndMethod) -> TSKFis:
     lo, hi = THESIS_UNIVERSE
     h = (hi - lo) / 4
     terms: tuple[MembershipFunction, ...] = (

@@ -1,0 +1,66 @@
+"""``scara-pin robots`` and ``scara-pin track --robot NAME | --urdf PATH``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from scara_pin.arms import ROBOTS
+from scara_pin.cli import main
+from scara_pin.model_checks import example_robot_urdf
+
+
+def test_robots_lists_every_arm_with_its_status(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["robots", "--json", "--samples", "5"]) == 0
+    rows = {r["name"]: r["status"] for r in json.loads(capsys.readouterr().out)["robots"]}
+    assert set(rows) == set(ROBOTS)
+    assert rows["panda"] == rows["ur5"] == "available"
+    assert rows["so100"].startswith("refused: ")
+
+
+def test_track_panda_meets_the_acceptance_from_the_cli(capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["track", "--robot", "panda", "--mass-error", "0.1", "--omega", "80", "--duration", "3", "--json"]
+    args += ["--payload", "0.5", "--frame", "panda_hand"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["run"]["robot"] == "panda" and len(out["joints"]) == 7
+    assert out["run"]["plant"]["payload"] == [{"frame": "panda_hand", "mass": 0.5, "unit": "kg"}]
+    assert all(e <= 1e-3 for e in out["steady_max_abs_position_error"])
+    assert all(j["max_abs_torque"] < 0.9 * j["effort_limit"] for j in out["joints"])  # never saturated
+
+
+def test_track_any_urdf_and_the_controllers_side_by_side(capsys: pytest.CaptureFixture[str]) -> None:
+    ur5 = str(example_robot_urdf(ROBOTS["ur5"].urdf))
+    assert main(["track", "--urdf", ur5, "--duration", "1", "--compare", "--motion", "p2p"]) == 0
+    text = capsys.readouterr().out
+    assert "shoulder_pan_joint" in text and "ct-pd (this run)" in text
+    circle = ["track", "--robot", "ur5", "--motion", "circle", "--frame", "tool0", "--amplitude", "0.05"]
+    assert main([*circle, "--duration", "0.5", "--json"]) == 0
+    run = json.loads(capsys.readouterr().out)["run"]
+    assert run["trajectory"]["kind"] == "ArmCircle" and run["trajectory"]["ik_error"] < 1e-8
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--robot", "panda", "--reading", "degrees"], "--reading is a thesis-arm option"),
+        (["--robot", "panda", "--payload", "1", "--frame", "nope"], "no frame 'nope'"),
+        (["--robot", "so101", "--payload", "50"], "the arm cannot hold this load"),
+        (["--robot", "panda", "--controller", "fuzzy-ct-i"], "is for the thesis arm"),
+        (["--robot", "panda", "--plot", "x.png"], "--plot and --html show the thesis arm"),
+        (["--robot", "panda", "--amplitude", "3"], "leaves the joint limits"),
+        (["--robot", "ur5", "--urdf", "x.urdf"], "not both"),
+        (["--urdf", str(example_robot_urdf(ROBOTS["panda"].urdf))], "mimics 'panda_finger_joint1'"),
+    ],
+)
+def test_track_arm_bad_input_exits_two(
+    args: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["track", *args, "--duration", "0.01"]) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_robots_bad_samples_exits_two(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["robots", "--samples", "0"]) == 2
+    assert "--samples must be an integer >= 1" in capsys.readouterr().err
