@@ -5,7 +5,8 @@
 Sections: TSK throughput (this package vs pyfuzzylite, simpful and a plain numpy (B, 5, 5)
 baseline), one closed-loop thesis run (vs a naive fuzzylite + ``pin.aba`` loop),
 ``simulate_batch`` (vs sequential ``simulate`` and bare ``abaInParallel``, with the peak memory
-of a metrics-only batch), and Pinocchio dynamics per call and batched vs the numpy closed form.
+of a metrics-only batch), a batch of a generic arm (the Panda) vs bare ``abaInParallel``, and
+Pinocchio dynamics per call and batched vs the numpy closed form.
 Every time is the median of repeats. Install the peers with ``pip install -e '.[bench]'``.
 """
 
@@ -289,8 +290,9 @@ def cpu_load() -> Iterator[None]:
 
 def bare_aba_rate(robot: Any, B: int) -> tuple[float, int]:
     """Bare ``abaInParallel`` samples/s on B states at its best thread count, and that count."""
-    q = np.ascontiguousarray(np.random.default_rng(B).uniform(-1.0, 1.0, (3, B)))
-    out = np.empty((3, B))
+    n = robot.model.nv
+    q = np.ascontiguousarray(np.random.default_rng(B).uniform(-1.0, 1.0, (n, B)))
+    out = np.empty((n, B))
     best = (0.0, 1)
     for n in sorted({1, robot.threads}):
         pool = pin.ModelPool(robot.model, n)
@@ -417,6 +419,41 @@ def bench_batch(
     )
 
 
+def bench_arm(rep: Report, name: str, B: int, duration: float) -> None:
+    """simulate_batch of a generic arm (fuzzy-ct, metrics only) vs bare abaInParallel, same run.
+
+    Gains ω = 80 rad/s per joint (the any-arm acceptance test's), q_d = home + 0.2 sin t rad.
+    """
+    from scara_pin import load_arm
+    from scara_pin.control import FuzzyGains
+    from scara_pin.trajectory import JointSinusoid
+
+    arm = load_arm(name)
+    ctrl = FuzzyComputedTorque(arm, FuzzyGains.from_bandwidth(omega=80.0, joints=arm.nv))
+    traj = JointSinusoid.around(arm.params.home, 0.2, 1.0)
+    bare_rate, threads = bare_aba_rate(arm, B)
+    rep.add("arm", f"{name}: bare abaInParallel B={B}", bare_rate, "samples/s", 1.0, f"{threads} threads")
+    t = median_time(
+        lambda: simulate_batch(arm, ctrl, traj, duration, batch=B, record="metrics"),
+        repeat=3,
+    )
+    rate = B * (round(duration / 1e-3) + 1) / t
+    share = rate / bare_rate
+    rep.add(
+        "arm",
+        f"{name}: simulate_batch B={B}, fuzzy-ct, metrics only ({DEFAULT_INTEGRATOR})",
+        rate,
+        "robot-steps/s",
+        share,
+        f"{t:.2f} s for {duration:g} s; ratio: 1 ABA/step × rate / bare abaInParallel",
+    )
+    rep.check(
+        f"simulate_batch {name} B={B} >= 50% of bare abaInParallel",
+        share >= 0.5,
+        f"{share:.0%} ({rate:.3g} vs {bare_rate:.3g}/s)",
+    )
+
+
 def bench_tune(rep: Report, budget: int, duration: float) -> None:
     """``tune_gains`` (doubled payload) idle and beside one CPU-bound process."""
     from scara_pin.parameters import ScaraParameters
@@ -509,6 +546,7 @@ def main(argv: list[str] | None = None) -> int:
         bench_rollout(rep, 0.2, repeat=1)
         bench_batch(rep, [10], 0.2, 0.2, loaded=not args.no_load)
         bench_tune(rep, 90, 0.2)
+        bench_arm(rep, "panda", 10, 0.05)
         bench_dynamics(rep, 100)
     else:
         quick = args.quick
@@ -520,6 +558,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         if not args.no_load:
             bench_tune(rep, 90 if quick else 270, 1.0 if quick else 3.0)
+        bench_arm(rep, "panda", 1000, 0.2 if quick else 1.0)
         bench_dynamics(rep, 1000)
     if args.json:
         print(

@@ -20,8 +20,9 @@ def test_benchmark_smoke_run_reports_every_section() -> None:
     assert out.returncode == 0, out.stderr
     report = json.loads(out.stdout)
     sections = {row["section"] for row in report["rows"]}
-    assert sections == {"TSK", "rollout", "batch", "tune", "dynamics"}
+    assert sections == {"TSK", "rollout", "batch", "tune", "arm", "dynamics"}
     assert all(row["value"] > 0 for row in report["rows"])
     names = {c["name"] for c in report["checks"]}
     assert "TSK one robot (3 joints) per call <= 10 µs" in names
+    assert "simulate_batch panda B=10 >= 50% of bare abaInParallel" in names
     assert report["machine"]["cores"]
