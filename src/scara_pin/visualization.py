@@ -1,19 +1,25 @@
-"""Meshcat playback of the arm: a live browser viewer and a standalone HTML file.
+"""Meshcat playback of any arm: a live browser viewer and a standalone HTML file.
 
 :class:`Viewer` serves a live viewer on 127.0.0.1 only (server: :mod:`scara_pin.meshcat_server`)
 and plays a :class:`~scara_pin.result.SimulationResult` in real time. :func:`export_html` writes
 one self-contained page (meshcat's viewer script from the meshcat wheel, inlined, and the recorded
 scene and animation) that needs no server and no network; :func:`playback_cell` shows it inline in
-Jupyter. Both draw the URDF's visual model (Pinocchio's ``MeshcatVisualizer``), the desired
-end-effector path as green dots and the actual one as a magenta line (so neither hides the
-other where they coincide), and meshcat's grid at the bottom of the base, where the arm stands.
+Jupyter. Both draw the URDF's visual model (Pinocchio's ``MeshcatVisualizer``: primitives, and
+STL / DAE / OBJ mesh files embedded as they are, each once), the desired end-effector path as
+green dots and the actual one as a magenta line (so neither hides the other where they
+coincide), and a floor grid at the bottom of the base, where the arm stands. The thesis arm's
+end-effector path is its closed form (thesis eq. A.5); any other :class:`~scara_pin.robot.Arm`
+traces a frame by Pinocchio's forward kinematics (``frame``; default its last link, e.g.
+Panda's ``panda_hand_tcp``, UR5's ``tool0``).
 The standalone page adds play/pause and time-scrub controls of its own (space bar: play/pause)
 that work offline. This module is the only one importing meshcat, and ``import scara_pin``
 does not import it.
 
 Privacy: the viewer receives, and an HTML export embeds, the bytes of every mesh file the URDF
-names. Only files under the URDF's own directory or the roots its ``package://`` meshes resolved
-to are accepted (after resolving symbolic links and ``..``); others are refused with a
+names and of every texture image a DAE mesh names. Only files under the URDF's own directory or
+the roots its ``package://`` meshes resolved to (for example-robot-data's arms, its
+``example-robot-data`` folder) are accepted (after resolving symbolic links and ``..``); others
+are refused with a
 :class:`~scara_pin.exceptions.URDFError` unless the caller lists their directories in
 ``mesh_dirs``. Animations are bounded by the limit ``keyframes`` (:mod:`scara_pin.limits`).
 """
@@ -28,7 +34,7 @@ import os
 import posixpath
 import time
 import weakref
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -41,7 +47,7 @@ from .arrays import as_joint_array
 from .exceptions import MissingDependencyError, ParameterError, URDFError
 from .limits import check_limit
 from .result import SimulationResult, atomic_write_bytes
-from .robot import Robot, load_robot
+from .robot import Arm, Robot, load_robot
 from .urdf_io import parse_xml, pinocchio_visual_model
 
 __all__ = [
@@ -114,7 +120,7 @@ def _positive(name: str, value: float) -> float:
 
 
 def _interpolate(result: SimulationResult, times: Array) -> Array:
-    """Actual joint positions at ``times`` [s] (linear in each joint), shape ``(len(times), 3)``."""
+    """Actual joint positions at ``times`` [s] (linear in each joint), shape ``(len(times), n)``."""
     return np.stack([np.interp(times, result.t, result.q[:, j]) for j in range(result.q.shape[1])], axis=1)
 
 
@@ -126,9 +132,15 @@ def _checked_args(result: object, robot: object, mesh_dirs: object) -> list[Path
     """Type-check the common arguments of the playback functions; return ``mesh_dirs`` as paths."""
     if not isinstance(result, SimulationResult):
         raise ParameterError(f"result must be a SimulationResult, got {type(result).__name__}")
-    if robot is not None and not isinstance(robot, Robot):
-        raise ParameterError(f"robot must be a Robot (scara_pin.load_robot), got {type(robot).__name__}")
+    _check_robot(robot)
     return _dirs(mesh_dirs)
+
+
+def _check_robot(robot: object) -> None:
+    if robot is not None and not isinstance(robot, Arm):
+        raise ParameterError(
+            f"robot must be an Arm (scara_pin.load_robot or load_arm), got {type(robot).__name__}"
+        )
 
 
 def _dirs(mesh_dirs: object) -> list[Path]:
@@ -143,14 +155,14 @@ def _under(path: str, roots: list[str]) -> bool:
     return any(os.path.commonpath([path, root]) == root for root in roots)
 
 
-def check_mesh_paths(geometry: Any, robot: Robot, mesh_dirs: Sequence[str | PathLike[str]] = ()) -> None:
+def check_mesh_paths(geometry: Any, robot: Arm, mesh_dirs: Sequence[str | PathLike[str]] = ()) -> None:
     """Refuse mesh files outside the URDF's directory, its ``package://`` roots and ``mesh_dirs``.
 
     Parameters
     ----------
     geometry : pinocchio.GeometryModel
         The visual model built from ``robot.urdf_text``.
-    robot : Robot
+    robot : Arm
         The robot; meshes of a robot built from parameters (no file) must be in ``mesh_dirs``.
     mesh_dirs : sequence of path
         Further directories whose files may be embedded, allowed explicitly by the caller.
@@ -158,8 +170,8 @@ def check_mesh_paths(geometry: Any, robot: Robot, mesh_dirs: Sequence[str | Path
     Raises
     ------
     URDFError
-        Naming the first mesh outside every allowed directory, or a ``package://`` mesh whose
-        path climbs out of its package with ``..``.
+        Naming the first mesh (or texture image of a DAE mesh) outside every allowed
+        directory, or a ``package://`` mesh whose path climbs out of its package with ``..``.
     """
     roots = [os.path.realpath(d) for d in _dirs(mesh_dirs)]
     if robot.urdf_path is not None:
@@ -178,36 +190,103 @@ def check_mesh_paths(geometry: Any, robot: Robot, mesh_dirs: Sequence[str | Path
             if rest and o.meshPath.endswith(f"{package}/{rest}")
         ]
     for o in meshes:
-        real = os.path.realpath(o.meshPath)
-        if not _under(real, roots):
-            raise URDFError(
-                f"visual '{o.name}' uses the mesh file '{o.meshPath}' (really '{real}'), outside the "
-                f"URDF's directory and its package:// roots {sorted(set(roots))}; the viewer and an "
-                "HTML export carry the bytes of every mesh, so other files are refused. If it may be "
-                f"shared, allow its directory: mesh_dirs=['{os.path.dirname(real)}']"
-            )
+        for kind, name in [("mesh file", o.meshPath), *(("texture", t) for t in _dae_images(o.meshPath))]:
+            real = os.path.realpath(name)
+            if not _under(real, roots):
+                raise URDFError(
+                    f"visual '{o.name}' uses the {kind} '{name}' (really '{real}'), outside the "
+                    f"URDF's directory and its package:// roots {sorted(set(roots))}; the viewer and "
+                    "an HTML export carry the bytes of every mesh, so other files are refused. If it "
+                    f"may be shared, allow its directory: mesh_dirs=['{os.path.dirname(real)}']"
+                )
 
 
-def _load_scene(vis: Any, robot: Robot, mesh_dirs: Sequence[str | PathLike[str]] = ()) -> Any:
+def _dae_images(mesh: str) -> list[str]:
+    """Files of the texture images a Collada (``.dae``) mesh names, relative to its directory.
+
+    Pinocchio's ``MeshcatVisualizer`` embeds them beside the mesh (as data URLs).
+    """
+    if not mesh.lower().endswith(".dae"):
+        return []
+    from lxml import etree
+
+    parser = etree.XMLParser(resolve_entities=False, load_dtd=False, no_network=True, huge_tree=True)
+    try:
+        root = etree.parse(mesh, parser).getroot()
+    except (OSError, etree.XMLSyntaxError) as e:
+        raise URDFError(f"cannot read the Collada mesh '{mesh}': {e}") from e
+    names = root.xpath("//*[local-name()='library_images']//*[local-name()='init_from']/text()")
+    return [os.path.join(os.path.dirname(mesh), str(n).strip()) for n in names]
+
+
+def _visual_model(robot: Arm, mesh_dirs: Sequence[str | PathLike[str]]) -> Any:
+    """Build the visual ``pinocchio.GeometryModel`` of ``robot``.
+
+    A generic arm has its own (:attr:`Arm.visual_model`, locked links included). For the thesis
+    arm ``package://NAME/...`` is searched in the URDF's directory and, for the usual
+    NAME/urdf/robot.urdf layout, the two above it, then ``mesh_dirs`` (and ROS_PACKAGE_PATH).
+    """
+    if not isinstance(robot, Robot):
+        return robot.visual_model
+    here = [robot.urdf_path.parent, *robot.urdf_path.parents[1:3]] if robot.urdf_path is not None else []
+    search = [str(d) for d in (*here, *mesh_dirs)]
+    return pinocchio_visual_model(robot.model, robot.urdf_text, package_dirs=search)
+
+
+def _root_node(robot: Arm) -> str:
+    """Scene node of the arm's visuals: ``scara`` for the thesis arm, ``arm`` for any other."""
+    return "scara" if isinstance(robot, Robot) else "arm"
+
+
+def _framing(robot: Arm) -> tuple[tuple[float, ...], tuple[float, ...], float]:
+    """Camera target [m], camera offset from it [m] and floor half-size [m] for ``robot``.
+
+    The thesis arm keeps its constants. Another arm is framed by its reach R, the sum of the
+    distances between successive joints plus the last link's offset (an upper bound of how
+    far a link gets from the first joint): the camera looks at the mid-height of its frames at
+    the home configuration (zero if it has none), above the base, from R × the thesis offset,
+    over a floor of half-size R + 0.2 m (at least the thesis 1.2 m).
+    """
+    if isinstance(robot, Robot):
+        return _CAMERA_TARGET, _CAMERA_OFFSET, _FLOOR_HALF_SIZE
+    import pinocchio as pin
+
+    model = robot.model
+    reach = sum(float(np.linalg.norm(p.translation)) for p in list(model.jointPlacements)[2:])
+    reach = max(reach + float(np.linalg.norm(model.frames[_default_frame(robot)].placement.translation)), 0.1)
+    home = getattr(robot.params, "home", ())
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, np.array(home) if len(home) else np.zeros(model.nq))
+    heights = [float(f.translation[2]) for f in data.oMf]
+    half = max(_FLOOR_HALF_SIZE, math.ceil((reach + 0.2) / _FLOOR_CELL) * _FLOOR_CELL)
+    target = (0.0, 0.0, 0.5 * (min(heights) + max(heights)))
+    return target, tuple(reach * c for c in _CAMERA_OFFSET), half
+
+
+def _default_frame(robot: Arm) -> int:
+    """Frame id of a generic arm's last link (the last body frame of its model)."""
+    import pinocchio as pin
+
+    return max(i for i, f in enumerate(robot.model.frames) if f.type == pin.FrameType.BODY)
+
+
+def _load_scene(vis: Any, robot: Arm, mesh_dirs: Sequence[str | PathLike[str]] = ()) -> Any:
     """Load the arm's visual model into ``vis`` and aim the default camera at it."""
     from pinocchio.visualize import MeshcatVisualizer
 
-    # package://NAME/... is searched in these directories (and ROS_PACKAGE_PATH): the URDF's own
-    # and, for the usual NAME/urdf/robot.urdf layout, the two above it.
-    here = [robot.urdf_path.parent, *robot.urdf_path.parents[1:3]] if robot.urdf_path is not None else []
-    search = [str(d) for d in (*here, *mesh_dirs)]
-    visual = pinocchio_visual_model(robot.model, robot.urdf_text, package_dirs=search)
+    visual = _visual_model(robot, mesh_dirs)
     check_mesh_paths(visual, robot, mesh_dirs)
     viz = MeshcatVisualizer(robot.model, None, visual)
     viz.initViewer(viewer=vis)
-    viz.loadViewerModel(rootNodeName="scara")
-    _draw_floor(vis, _base_bottom(visual))
+    viz.loadViewerModel(rootNodeName=_root_node(robot))
+    camera, offset, half_size = _framing(robot)
+    _draw_floor(vis, _base_bottom(visual), half_size)
     # meshcat 0.3.2's camera helpers fail; set the nodes directly. The camera object sits in
     # a frame rotated from meshcat's z-up to three.js' y-up: (x, y, z) there is (x, z, -y).
     target = np.eye(4)
-    target[:3, 3] = _CAMERA_TARGET
+    target[:3, 3] = camera
     vis["/Cameras/default"].set_transform(target)
-    x, y, z = _CAMERA_OFFSET
+    x, y, z = offset
     vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
     return viz
 
@@ -231,17 +310,18 @@ def _base_bottom(visual: Any) -> float:
     return lowest
 
 
-def _draw_floor(vis: Any, z: float) -> None:
+def _draw_floor(vis: Any, z: float, half_size: float = _FLOOR_HALF_SIZE) -> None:
     """Replace meshcat's grid by a floor grid under the base, at height ``z`` [m].
 
     meshcat's own grid lies at z = 0 (the arm plane, mid-height of this arm) and spans 20 m:
     its lines pass behind the camera, and renderers that drop a line crossing the near plane
     (headless Chromium's SwiftShader) then draw only its far part, near the horizon. This grid
-    spans ±:data:`_FLOOR_HALF_SIZE` (the arm's reach and a margin) in cells of
-    :data:`_FLOOR_CELL`, each line cut into cell-long segments so that any one is small.
+    spans ±``half_size`` [m] (the arm's reach and a margin; :data:`_FLOOR_HALF_SIZE` for the
+    thesis arm) in cells of :data:`_FLOOR_CELL`, each line cut into cell-long segments so that
+    any one is small.
     """
     geometry = _meshcat().geometry
-    ticks = np.arange(-_FLOOR_HALF_SIZE, _FLOOR_HALF_SIZE + 1e-9, _FLOOR_CELL)
+    ticks = np.arange(-half_size, half_size + 1e-9, _FLOOR_CELL)
     a, b = np.meshgrid(ticks, ticks[:-1], indexing="ij")  # a: the line's offset, b: a segment's start
     a, b = a.ravel(), b.ravel()
     starts = np.concatenate([np.stack([a, b]), np.stack([b, a])], axis=1)  # lines along y, then along x
@@ -264,17 +344,38 @@ def _rgb(color: int, n: int) -> Array:
     return np.repeat(rgb[:, None], n, axis=1)
 
 
-def _draw_paths(vis: Any, result: SimulationResult, robot: Robot) -> None:
+def _path_of(robot: Arm, frame: str | None) -> Callable[[Array], Array]:
+    """End-effector positions [m], ``(m, 3)``, of joint positions ``(m, n)``.
+
+    The thesis arm's closed form (thesis eq. A.5) unless ``frame`` is named; otherwise the
+    origin of ``frame`` (default: a generic arm's last link) by Pinocchio's forward kinematics.
+    """
+    if frame is None and isinstance(robot, Robot):
+        params = robot.params
+        return lambda q: closed_form.end_effector_position(q, params)
+    name = robot.model.frames[_default_frame(robot)].name if frame is None else frame
+    return lambda q: robot.frame_position(q, name)
+
+
+def _path_name(robot: Arm, frame: str | None) -> str:
+    """Name the path drawn by :func:`_path_of`, for the legend."""
+    if frame is None and isinstance(robot, Robot):
+        return "end-effector path"
+    return f"path of {frame or robot.model.frames[_default_frame(robot)].name}"
+
+
+def _draw_paths(vis: Any, result: SimulationResult, robot: Arm, frame: str | None = None) -> None:
     """Draw the desired end-effector path as large dots and the actual one as a thin trail.
 
     Where the paths coincide (as they do when tracking is good) the thin magenta trail runs
     through the middle of the green dots, and both stay visible: a second line of another
-    colour would hide under the first.
+    colour would hide under the first. ``frame`` is that of :func:`_path_of`.
     """
     geometry = _meshcat().geometry
+    position = _path_of(robot, frame)
     n = result.t.shape[0]
     keep = np.unique(np.linspace(0, n - 1, min(n, _MAX_PATH_POINTS)).round().astype(int))
-    actual = closed_form.end_effector_position(result.q[keep], robot.params).T.astype(np.float32)
+    actual = position(result.q[keep]).T.astype(np.float32)
     vis["paths/actual"].set_object(
         geometry.Line(
             geometry.PointsGeometry(actual),
@@ -288,7 +389,7 @@ def _draw_paths(vis: Any, result: SimulationResult, robot: Robot) -> None:
             geometry.PointsMaterial(size=_TRAIL_SIZE),
         )
     )
-    path = closed_form.end_effector_position(result.q_d[keep], robot.params)
+    path = position(result.q_d[keep])
     arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
     dots = np.flatnonzero(np.diff(np.floor(arc / _DOT_SPACING), prepend=-1.0) > 0)  # one per spacing
     dots = np.union1d(dots, [len(path) - 1])  # and the end
@@ -409,9 +510,10 @@ def playback_html(
     *,
     fps: float = 30.0,
     loop: bool = True,
-    robot: Robot | None = None,
+    robot: Arm | None = None,
     title: str = "scara_pin",
     mesh_dirs: Sequence[str | PathLike[str]] = (),
+    frame: str | None = None,
 ) -> str:
     """Return the standalone HTML page of :func:`export_html` as a string.
 
@@ -431,12 +533,13 @@ def playback_html(
     window = _RecordingWindow()
     vis = meshcat.Visualizer(window=window)
     viz = _load_scene(vis, robot, dirs)
-    _draw_paths(vis, result, robot)
+    _draw_paths(vis, result, robot, frame)
     viz.display(result.q[0])
     vis.set_animation(_animation(viz, vis, result, fps), play=True, repetitions=math.inf if loop else 1)
     legend = (
         f'<span style="color:#{DESIRED_PATH_COLOR:06x}">&#8226;&#8226;&#8226; desired</span> '
-        f'<span style="color:#{ACTUAL_PATH_COLOR:06x}">&#9472;&#9472; actual</span> end-effector path; '
+        f'<span style="color:#{ACTUAL_PATH_COLOR:06x}">&#9472;&#9472; actual</span> '
+        f"{html.escape(_path_name(robot, frame))}; "
         f"{result.duration:g} s, {result.t.shape[0]} samples, played at {fps:g} frames/s"
     )
     return _PAGE.format(
@@ -454,8 +557,9 @@ def export_html(
     *,
     fps: float = 30.0,
     loop: bool = True,
-    robot: Robot | None = None,
+    robot: Arm | None = None,
     mesh_dirs: Sequence[str | PathLike[str]] = (),
+    frame: str | None = None,
 ) -> Path:
     """Write a self-contained HTML file that plays ``result`` in any browser, offline.
 
@@ -505,7 +609,13 @@ def export_html(
         If meshcat is not installed.
     """
     page = playback_html(
-        result, fps=fps, loop=loop, robot=robot, title=f"scara_pin: {Path(path).stem}", mesh_dirs=mesh_dirs
+        result,
+        fps=fps,
+        loop=loop,
+        robot=robot,
+        title=f"scara_pin: {Path(path).stem}",
+        mesh_dirs=mesh_dirs,
+        frame=frame,
     )
     return atomic_write_bytes(path, lambda fh: fh.write(page.encode("utf-8")))
 
@@ -515,9 +625,10 @@ def playback_cell(
     *,
     fps: float = 30.0,
     loop: bool = True,
-    robot: Robot | None = None,
+    robot: Arm | None = None,
     height: int = 400,
     mesh_dirs: Sequence[str | PathLike[str]] = (),
+    frame: str | None = None,
 ) -> Any:
     """Show the :func:`export_html` page inline in Jupyter, ``height`` pixels tall.
 
@@ -526,7 +637,7 @@ def playback_cell(
     """
     from IPython.display import HTML
 
-    page = playback_html(result, fps=fps, loop=loop, robot=robot, mesh_dirs=mesh_dirs)
+    page = playback_html(result, fps=fps, loop=loop, robot=robot, mesh_dirs=mesh_dirs, frame=frame)
     return HTML(  # type: ignore[no-untyped-call]
         f'<div style="height: {int(height)}px; width: 100%">'
         f'<iframe srcdoc="{html.escape(page, quote=True)}" '
@@ -544,8 +655,9 @@ class Viewer:
 
     Parameters
     ----------
-    robot : Robot, optional
-        The arm to show; defaults to :func:`scara_pin.load_robot`.
+    robot : Arm, optional
+        The arm to show (the thesis arm, ``load_robot("panda")``, any
+        :func:`~scara_pin.arms.load_arm`); defaults to :func:`scara_pin.load_robot`.
     port : int, optional
         HTTP/WebSocket port; ``None`` takes the first free one from 7000 upwards (and
         :attr:`notice` says so when 7000 was taken). A port in use raises ``ViewerError``.
@@ -555,12 +667,13 @@ class Viewer:
 
     Attributes
     ----------
-    robot : Robot
+    robot : Arm
         The arm shown.
     notice : str
         Where the viewer is served (printed on start).
-    q : ndarray, shape (3,)
-        The configuration shown last, [rad, rad, m].
+    q : ndarray, shape (n,)
+        The configuration shown last, [rad] or [m] per joint (at first: zero for the thesis
+        arm, the home configuration of a generic arm).
 
     Raises
     ------
@@ -572,7 +685,7 @@ class Viewer:
 
     def __init__(
         self,
-        robot: Robot | None = None,
+        robot: Arm | None = None,
         *,
         port: int | None = None,
         mesh_dirs: Sequence[str | PathLike[str]] = (),
@@ -580,8 +693,7 @@ class Viewer:
         _meshcat()
         from .meshcat_server import LoopbackServer
 
-        if robot is not None and not isinstance(robot, Robot):
-            raise ParameterError(f"robot must be a Robot (scara_pin.load_robot), got {type(robot).__name__}")
+        _check_robot(robot)
         dirs = _dirs(mesh_dirs)
         self.robot = load_robot() if robot is None else robot
         self._server = LoopbackServer(port)
@@ -595,7 +707,8 @@ class Viewer:
             raise
         self.notice = self._server.notice
         print(self.notice)
-        self.q: Array = np.zeros(self.robot.model.nq)
+        home = getattr(self.robot.params, "home", ())
+        self.q: Array = np.array(home, dtype=np.float64) if len(home) else np.zeros(self.robot.model.nq)
         self.display(self.q)
 
     def __repr__(self) -> str:
@@ -624,19 +737,27 @@ class Viewer:
         return self._server.pid
 
     def display(self, q: ArrayLike) -> None:
-        """Show the arm at joint positions ``q`` = (θ1 [rad], θ2 [rad], Δd3 [m])."""
+        """Show the arm at joint positions ``q``, shape ``(n,)``, [rad] or [m] per joint.
+
+        For the thesis arm q = (θ1 [rad], θ2 [rad], Δd3 [m]).
+        """
         q_checked = as_joint_array(q, "q", n=self.robot.model.nq, max_ndim=1)
         with self._server.talking():
             self._viz.display(q_checked)
         self.q = q_checked
 
-    def show_paths(self, result: SimulationResult) -> None:
-        """Draw the desired (green dots) and actual (magenta line) end-effector paths of ``result``."""
+    def show_paths(self, result: SimulationResult, *, frame: str | None = None) -> None:
+        """Draw the desired (green dots) and actual (magenta line) end-effector paths of ``result``.
+
+        ``frame`` is the frame traced (see :func:`export_html`).
+        """
         result.check_joint_names(self.robot.joint_names)
         with self._server.talking():
-            _draw_paths(self._vis, result, self.robot)
+            _draw_paths(self._vis, result, self.robot, frame)
 
-    def play(self, result: SimulationResult, *, speed: float = 1.0, fps: float = 30.0) -> None:
+    def play(
+        self, result: SimulationResult, *, speed: float = 1.0, fps: float = 30.0, frame: str | None = None
+    ) -> None:
         """Replay ``result`` in real time, scaled by ``speed``, after drawing its paths.
 
         Every ``1 / fps`` s of wall-clock time the arm is shown at the (interpolated) actual
@@ -651,14 +772,16 @@ class Viewer:
             Simulated seconds per wall-clock second (2.0 plays twice as fast).
         fps : float
             Display updates per wall-clock second, in [1/s].
+        frame : str, optional
+            The frame whose path is drawn (see :func:`export_html`).
         """
         speed, period = _positive("speed", speed), 1.0 / _positive("fps", fps)
-        self.show_paths(result)
-        start, frame = time.perf_counter(), 0
+        self.show_paths(result, frame=frame)
+        start, shown = time.perf_counter(), 0
         while (elapsed := (time.perf_counter() - start) * speed) < result.duration:
             self.display(_interpolate(result, np.array([result.t[0] + elapsed]))[0])
-            frame += 1
-            time.sleep(max(0.0, start + frame * period - time.perf_counter()))
+            shown += 1
+            time.sleep(max(0.0, start + shown * period - time.perf_counter()))
         self.display(result.q[-1])
 
     def wait_for_browser(self, timeout: float | None = None) -> bool:
