@@ -20,8 +20,10 @@ from numpy.typing import NDArray
 import scara_pin
 from scara_pin import closed_form
 from scara_pin.result import SimulationResult
+from scara_pin.robot import Arm
 from scara_pin.urdf_io import pinocchio_visual_model
 from scara_pin.visualization import Viewer, export_html
+from test_visualization_arms import panda, panda_run  # noqa: F401 (fixtures)
 
 if TYPE_CHECKING:
     from playwright.sync_api import BrowserContext, ConsoleMessage, Page, Route
@@ -260,5 +262,58 @@ def test_exported_html_shows_both_paths_the_floor_and_its_controls(
     page.keyboard.press("Space")
     assert page.evaluate("viewer.animator.playing") is False
     (tmp_path / "late.png").write_bytes(page.screenshot())  # for a person to look at
+    assert tab.errors == []
+    assert tab.blocked == []
+
+
+@pytest.mark.slow
+def test_panda_export_shows_its_meshes_and_animates_offline(
+    tab: Tab,
+    panda: Arm,  # noqa: F811
+    panda_run: SimulationResult,  # noqa: F811
+    tmp_path: Path,
+) -> None:
+    """Issue 13's acceptance: the 10 s Panda run's HTML opens offline, meshes visible, animating."""
+    path = export_html(panda_run, tmp_path / "panda.html", robot=panda)
+    page = tab.open(path.as_uri(), allow="file://")
+    page.wait_for_function("() => viewer.animator.actions.length > 0", timeout=120_000)
+    page.evaluate("viewer.animator.pause()")
+    names = [g.name for g in panda.visual_model.geometryObjects]
+    vertices: list[int] = page.evaluate(
+        "(names) => names.map(name => { let n = 0;"
+        " viewer.scene_tree.find(['meshcat', 'arm', 'visuals', name]).object.traverse(o => {"
+        " if (o.isMesh) n += o.geometry.attributes.position.count; }); return n; })",
+        names,
+    )
+    assert min(vertices) > 100, dict(zip(names, vertices, strict=True))  # every Collada mesh loaded
+
+    def hand_at(t: float) -> tuple[Image, NDArray[np.float64]]:
+        page.evaluate(f"viewer.animator.seek({t})")
+        image = tab.screenshot()
+        position = page.evaluate(
+            "() => { const o = viewer.scene_tree.find(['meshcat', 'arm', 'visuals', 'panda_hand_0']).object;"
+            " o.updateMatrixWorld(true); const e = o.matrixWorld.elements; return [e[12], e[13], e[14]]; }"
+        )
+        return image, np.array(position)
+
+    # q_d = home + 0.2 sin(t) rad: at t = 1.5 s and 4.7 s the joints are about 0.4 rad apart
+    early, hand_early = hand_at(1.5)
+    late, hand_late = hand_at(4.7)
+    for t, hand in ((1.5, hand_early), (4.7, hand_late)):
+        q = np.array([np.interp(t, panda_run.t, panda_run.q[:, j]) for j in range(panda.nv)])
+        expected = panda.frame_position(q, "panda_hand")  # the hand mesh sits at the hand frame
+        # three.js is y-up: meshcat's (x, y, z) is three.js' (x, z, -y) in world coordinates
+        np.testing.assert_allclose(hand, [expected[0], expected[2], -expected[1]], atol=2e-3)
+    assert np.linalg.norm(hand_late - hand_early) > 0.05
+    tab.set_visible("/meshcat/arm", False)
+    no_arm = tab.screenshot()
+    tab.set_visible("/meshcat", False)
+    empty = tab.screenshot()
+    arm = changed(early, no_arm)
+    assert arm.mean() > 0.01, "the Panda's meshes do not show"
+    assert changed(early, empty).mean() > arm.mean()
+    moved = changed(early, late)
+    assert moved.sum() > 300, "the Panda does not move between t = 1.5 s and t = 4.7 s"
+    assert (moved & ~(arm | changed(late, no_arm))).sum() <= 0.01 * moved.sum()
     assert tab.errors == []
     assert tab.blocked == []
