@@ -44,7 +44,7 @@ def test_track_any_urdf_and_the_controllers_side_by_side(capsys: pytest.CaptureF
     [
         (["--robot", "panda", "--payload", "1"], "--payload is a thesis-arm option"),
         (["--robot", "panda", "--controller", "fuzzy-ct-i"], "is for the thesis arm"),
-        (["--robot", "panda", "--plot", "x.png"], "--plot and --html show the thesis arm"),
+        (["--robot", "panda", "--plot", "x.png"], "--plot shows the thesis arm"),
         (["--robot", "panda", "--amplitude", "3"], "leaves the joint limits"),
         (["--robot", "ur5", "--urdf", "x.urdf"], "not both"),
         (["--urdf", str(example_robot_urdf(ROBOTS["panda"].urdf))], "mimics 'panda_finger_joint1'"),

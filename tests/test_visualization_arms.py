@@ -209,3 +209,19 @@ def test_live_viewer_shows_a_generic_arm(panda: Arm, panda_run: SimulationResult
         np.testing.assert_array_equal(viewer.q, panda_run.q[500])
         with pytest.raises(StateError, match=r"shape \(\.\.\., 7\)"):
             viewer.display(np.zeros(3))
+
+
+def test_cli_track_of_an_arm_writes_its_html(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from scara_pin.cli import main
+
+    out = tmp_path / "ur5.html"
+    args = ["track", "--robot", "ur5", "--duration", "0.5", "--motion", "circle", "--amplitude", "0.05"]
+    assert main([*args, "--frame", "wrist_3_link", "--html", str(out)]) == 0
+    assert f"wrote {out}" in capsys.readouterr().err
+    page = out.read_text(encoding="utf-8")
+    assert "path of wrist_3_link" in page
+    paths = {c["path"] for c in embedded_commands(page) if c["type"] == "set_object"}
+    assert {f"/meshcat/arm/visuals/{g.name}" for g in load_robot("ur5").visual_model.geometryObjects} <= paths
+    assert main([*args, "--html", str(tmp_path / "ur5.png")]) == 2  # checked before the run
+    assert "cannot be a '.png' file" in capsys.readouterr().err
+    assert not (tmp_path / "ur5.png").exists()

@@ -50,7 +50,7 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
     group = trk.add_argument_group(
         "any arm",
         "run a generic arm instead of the thesis arm (the thesis options --payload, "
-        "--reading, --scenario, --plot and --html do not apply)",
+        "--reading, --scenario and --plot do not apply; --html shows the arm's meshes)",
     )
     group.add_argument("--robot", choices=tuple(ROBOTS), help="a named arm (see `scara-pin robots`)")
     group.add_argument("--urdf", metavar="PATH", help="any fixed-base arm's URDF")
@@ -130,11 +130,13 @@ def track_arm(args: argparse.Namespace) -> int:
             raise ParameterError(
                 f"{option} is a thesis-arm option; with --robot/--urdf use --mass-error and --motion"
             )
-    if args.plot or args.html:
-        raise ParameterError("--plot and --html show the thesis arm; for an arm use --save and --json")
-    if args.save:
-        from .cli import _output
+    if args.plot:
+        raise ParameterError("--plot shows the thesis arm; for an arm use --save, --json or --html")
+    from .cli import _output
 
+    if args.html:
+        _output("--html", args.html, (".html", ".htm"), "the animation")
+    if args.save:
         _output("--save", args.save, (".npz",), "a result")
     fis = None
     if args.fis is not None:
@@ -179,6 +181,11 @@ def track_arm(args: argparse.Namespace) -> int:
     units = joint_units(plant)
     if args.save:
         print(f"saved {result.save(args.save)}", file=sys.stderr)
+    if args.html:
+        from .visualization import export_html
+
+        export_html(result, args.html, robot=nominal, frame=args.frame)
+        print(f"wrote {args.html}", file=sys.stderr)
     header = {
         "robot": nominal.params.name,
         "urdf": nominal.params.urdf,
