@@ -10,18 +10,16 @@ green dots and the actual one as a magenta line (so neither hides the other wher
 coincide), and a floor grid at the bottom of the base, where the arm stands. The thesis arm's
 end-effector path is its closed form (thesis eq. A.5); any other :class:`~scara_pin.robot.Arm`
 traces a frame by Pinocchio's forward kinematics (``frame``; default its last link, e.g.
-Panda's ``panda_hand_tcp``, UR5's ``tool0``).
-The standalone page adds play/pause and time-scrub controls of its own (space bar: play/pause)
-that work offline. This module is the only one importing meshcat, and ``import scara_pin``
-does not import it.
+Panda's ``panda_hand_tcp``, UR5's ``tool0``). The standalone page adds play/pause and
+time-scrub controls of its own (space bar: play/pause) that work offline. This module is the
+only one importing meshcat, and ``import scara_pin`` does not import it.
 
 Privacy: the viewer receives, and an HTML export embeds, the bytes of every mesh file the URDF
 names and of every texture image a DAE mesh names. Only files under the URDF's own directory or
 the roots its ``package://`` meshes resolved to (for example-robot-data's arms, its
 ``example-robot-data`` folder) are accepted (after resolving symbolic links and ``..``); others
-are refused with a
-:class:`~scara_pin.exceptions.URDFError` unless the caller lists their directories in
-``mesh_dirs``. Animations are bounded by the limit ``keyframes`` (:mod:`scara_pin.limits`).
+are refused with a :class:`~scara_pin.exceptions.URDFError` unless the caller lists their
+directories in ``mesh_dirs``. Animations are bounded by the limit ``keyframes`` (:mod:`scara_pin.limits`).
 """
 
 from __future__ import annotations
@@ -563,13 +561,18 @@ def export_html(
 ) -> Path:
     """Write a self-contained HTML file that plays ``result`` in any browser, offline.
 
-    The page holds meshcat's viewer script and the recorded scene: the arm on meshcat's grid
-    (moved under the base), the desired (green dots) and actual (magenta line) end-effector
-    paths, and a meshcat animation of the whole run. A panel at the bottom left has a
-    play/pause button, a time slider to scrub and the current time (the space bar plays and
-    pauses too); meshcat's own controls stay under Open Controls → Animations. It needs no
-    server and no network. A 10 s run at
-    1 kHz gives a file of about 1.2 MB at ``fps=30``, 0.85 MB of it meshcat's viewer.
+    The page holds meshcat's viewer script and the recorded scene: the arm (its URDF visuals,
+    mesh files embedded once each) on a floor grid under the base, the desired (green dots)
+    and actual (magenta line) end-effector paths, and a meshcat animation of the whole run. A
+    panel at the bottom left has a play/pause button, a time slider to scrub and the current
+    time (the space bar plays and pauses too); meshcat's own controls stay under Open Controls
+    → Animations. It needs no server and no network.
+
+    Size (measured, ``fps=30``): the 10 s thesis run at 1 kHz gives about 1.2 MB, 0.85 MB of
+    it meshcat's viewer. The 10 s Panda run at 1 kHz (7 joints, fingers locked, 11 Collada
+    meshes of 10.6 MB) gives 14.7 MiB: the meshes 13.4 MiB (base64 of their bytes: 4/3), the
+    animation 0.3 MiB, the paths and floor 0.14 MiB. The meshes do not grow with the run; the
+    animation grows with duration × ``fps`` × the number of visuals.
 
     Parameters
     ----------
@@ -582,11 +585,16 @@ def export_html(
         linearly interpolated to these instants, the browser interpolates between them.
     loop : bool
         Repeat the animation forever (``True``) or play it once.
-    robot : Robot, optional
-        The arm to draw; defaults to :func:`scara_pin.load_robot`.
+    robot : Arm, optional
+        The arm to draw: the thesis arm, a named arm (``load_robot("panda")``) or any
+        :func:`~scara_pin.arms.load_arm`; defaults to :func:`scara_pin.load_robot`.
     mesh_dirs : sequence of path
         Directories whose mesh files may be embedded besides the URDF's own directory and its
         ``package://`` roots (the page carries every mesh's bytes).
+    frame : str, optional
+        The frame whose path is drawn, by Pinocchio's forward kinematics. Default: the thesis
+        arm's end-effector point by its closed form (eq. A.5), a generic arm's last link (the
+        last body frame of its model, e.g. ``panda_hand_tcp``, ``tool0``).
 
     Returns
     -------
@@ -598,11 +606,12 @@ def export_html(
     ResultFileError
         If ``result`` comes from a robot with other joints.
     ParameterError
-        If ``fps`` is not a finite positive number, or an argument has the wrong type.
+        If ``fps`` is not a finite positive number, ``frame`` is not a frame of the arm, or an
+        argument has the wrong type.
     LimitExceededError
         If ``result.duration × fps`` exceeds the limit ``keyframes``.
     URDFError
-        If the URDF names a mesh file outside the allowed directories.
+        If the URDF names a mesh file (or a DAE mesh a texture) outside the allowed directories.
     OutputPathError
         If ``path`` is a directory or cannot be written.
     MissingDependencyError
