@@ -5,7 +5,7 @@ and plays a :class:`~scara_pin.result.SimulationResult` in real time. :func:`exp
 one self-contained page (meshcat's viewer script from the meshcat wheel, inlined, and the recorded
 scene and animation) that needs no server and no network; :func:`playback_cell` shows it inline in
 Jupyter. Both draw the URDF's visual model (Pinocchio's ``MeshcatVisualizer``: primitives, and
-STL / DAE / OBJ mesh files embedded as they are, each once), the desired end-effector path as
+STL / DAE / OBJ mesh files embedded as they are, once per visual), the desired end-effector path as
 green dots and the actual one as a magenta line (so neither hides the other where they
 coincide), and a floor grid at the bottom of the base, where the arm stands. The thesis arm's
 end-effector path is its closed form (thesis eq. A.5); any other :class:`~scara_pin.robot.Arm`
@@ -562,7 +562,7 @@ def export_html(
     """Write a self-contained HTML file that plays ``result`` in any browser, offline.
 
     The page holds meshcat's viewer script and the recorded scene: the arm (its URDF visuals,
-    mesh files embedded once each) on a floor grid under the base, the desired (green dots)
+    mesh files embedded once per visual) on a floor grid under the base, the desired (green dots)
     and actual (magenta line) end-effector paths, and a meshcat animation of the whole run. A
     panel at the bottom left has a play/pause button, a time slider to scrub and the current
     time (the space bar plays and pauses too); meshcat's own controls stay under Open Controls
