@@ -317,3 +317,32 @@ def test_panda_export_shows_its_meshes_and_animates_offline(
     assert (moved & ~(arm | changed(late, no_arm))).sum() <= 0.01 * moved.sum()
     assert tab.errors == []
     assert tab.blocked == []
+
+
+@pytest.mark.slow
+def test_live_viewer_shows_the_panda_meshes(tab: Tab, panda: Arm) -> None:  # noqa: F811
+    names = [g.name for g in panda.visual_model.geometryObjects]
+    with Viewer(panda) as viewer:
+        origin = viewer.url.split("/static/")[0]
+        page = tab.open(viewer.url, allow=origin + "/")
+        page.wait_for_function(
+            "(names) => names.every(name => { let n = 0; const node = viewer.scene_tree.find("
+            "['meshcat', 'arm', 'visuals', name]); node.object.traverse(o => {"
+            " if (o.isMesh) n += o.geometry.attributes.position.count; }); return n > 100; })",
+            arg=names,
+            timeout=120_000,
+        )
+        first = tab.screenshot()
+        bent = np.asarray(panda.params.home) + 0.4
+        viewer.display(bent)
+        x, y, z = panda.frame_position(bent, "panda_hand")
+        page.wait_for_function(  # the hand mesh reaches the hand frame (three.js is y-up)
+            "([x, y, z]) => { const o = viewer.scene_tree.find("
+            "['meshcat', 'arm', 'visuals', 'panda_hand_0']).object; o.updateMatrixWorld(true);"
+            " const e = o.matrixWorld.elements; return Math.hypot(e[12] - x, e[13] - z, e[14] + y) < 1e-6; }",
+            arg=[float(x), float(y), float(z)],
+        )
+        second = tab.screenshot()
+    assert changed(first, second).sum() > 300
+    assert tab.errors == []
+    assert tab.blocked == []
