@@ -50,7 +50,7 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
     group = trk.add_argument_group(
         "any arm",
         "run a generic arm instead of the thesis arm (the thesis options --payload, "
-        "--reading, --scenario and --plot do not apply; --html shows the arm's meshes)",
+        "--reading, --scenario, --plot and --html do not apply)",
     )
     group.add_argument("--robot", choices=tuple(ROBOTS), help="a named arm (see `scara-pin robots`)")
     group.add_argument("--urdf", metavar="PATH", help="any fixed-base arm's URDF")
