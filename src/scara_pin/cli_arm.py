@@ -130,13 +130,15 @@ def track_arm(args: argparse.Namespace) -> int:
             raise ParameterError(
                 f"{option} is a thesis-arm option; with --robot/--urdf use --mass-error and --motion"
             )
-    if args.plot:
-        raise ParameterError("--plot shows the thesis arm; for an arm use --save, --json or --html")
-    from .cli import _output
+    if args.plot or args.html:
+        from .cli import _output
 
-    if args.html:
+        if args.plot:
+            raise ParameterError("--plot shows the thesis arm; for an arm use --save, --json or --html")
         _output("--html", args.html, (".html", ".htm"), "the animation")
     if args.save:
+        from .cli import _output
+
         _output("--save", args.save, (".npz",), "a result")
     fis = None
     if args.fis is not None:
