@@ -48,7 +48,7 @@ def test_track_any_urdf_and_the_controllers_side_by_side(capsys: pytest.CaptureF
         (["--robot", "panda", "--payload", "1", "--frame", "nope"], "no frame 'nope'"),
         (["--robot", "so101", "--payload", "50"], "the arm cannot hold this load"),
         (["--robot", "panda", "--controller", "fuzzy-ct-i"], "is for the thesis arm"),
-        (["--robot", "panda", "--plot", "x.png"], "--plot and --html show the thesis arm"),
+        (["--robot", "panda", "--plot", "x.png"], "--plot shows the thesis arm"),
         (["--robot", "panda", "--amplitude", "3"], "leaves the joint limits"),
         (["--robot", "ur5", "--urdf", "x.urdf"], "not both"),
         (["--urdf", str(example_robot_urdf(ROBOTS["panda"].urdf))], "mimics 'panda_finger_joint1'"),

@@ -130,7 +130,11 @@ def track_arm(args: argparse.Namespace) -> int:
         if value != default:
             raise ParameterError(f"{option} is a thesis-arm option; with --robot/--urdf use --motion")
     if args.plot or args.html:
-        raise ParameterError("--plot and --html show the thesis arm; for an arm use --save and --json")
+        from .cli import _output
+
+        if args.plot:
+            raise ParameterError("--plot shows the thesis arm; for an arm use --save, --json or --html")
+        _output("--html", args.html, (".html", ".htm"), "the animation")
     if args.save:
         from .cli import _output
 
@@ -180,6 +184,11 @@ def track_arm(args: argparse.Namespace) -> int:
     units = joint_units(plant)
     if args.save:
         print(f"saved {result.save(args.save)}", file=sys.stderr)
+    if args.html:
+        from .visualization import export_html
+
+        export_html(result, args.html, robot=nominal, frame=args.frame)
+        print(f"wrote {args.html}", file=sys.stderr)
     header = {
         "robot": nominal.params.name,
         "urdf": nominal.params.urdf,
