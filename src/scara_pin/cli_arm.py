@@ -49,8 +49,9 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
 
     group = trk.add_argument_group(
         "any arm",
-        "run a generic arm instead of the thesis arm (the thesis options --reading, --scenario, "
-        "--plot and --html do not apply; --payload KG sits at --frame, default the arm's last link)",
+        "run a generic arm instead of the thesis arm (the thesis options --reading, --scenario and "
+        "--plot do not apply; --html writes its playback; --payload KG sits at --frame, default the "
+        "arm's last link)",
     )
     group.add_argument("--robot", choices=tuple(ROBOTS), help="a named arm (see `scara-pin robots`)")
     group.add_argument("--urdf", metavar="PATH", help="any fixed-base arm's URDF")
