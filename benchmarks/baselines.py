@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from scara_pin.control import FuzzyGains
-from scara_pin.robot import Robot
-from scara_pin.trajectory import ThesisTrajectory
-from scara_pin.tsk import THESIS_OUTPUT_CONSTANTS, thesis_fis
+from scara_pin.control.controllers import FuzzyGains
+from scara_pin.fuzzy.tsk import THESIS_OUTPUT_CONSTANTS, thesis_fis
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.thesis.robot import Robot
 
 _CENTRES = np.linspace(-90.0, 90.0, 5)
 _RULES = np.clip(np.add.outer(np.arange(5), np.arange(5)) - 2, 0, 4)

@@ -35,12 +35,13 @@ import pinocchio as pin
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import baselines
 
-from scara_pin import closed_form, load_robot
-from scara_pin.batch import DEFAULT_DT, DEFAULT_INTEGRATOR, simulate_batch
-from scara_pin.control import FuzzyComputedTorque
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
-from scara_pin.tsk import thesis_fis
+from scara_pin import load_robot
+from scara_pin.control.controllers import FuzzyComputedTorque
+from scara_pin.fuzzy.tsk import thesis_fis
+from scara_pin.sim.batch import DEFAULT_DT, DEFAULT_INTEGRATOR, simulate_batch
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.thesis import closed_form
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -395,9 +396,9 @@ def bench_batch(
             )
     B = max(sizes)
     code = (
-        "from scara_pin import load_robot\nfrom scara_pin.batch import simulate_batch\n"
-        "from scara_pin.control import FuzzyComputedTorque\n"
-        "from scara_pin.trajectory import ThesisTrajectory\n"
+        "from scara_pin import load_robot\nfrom scara_pin.sim.batch import simulate_batch\n"
+        "from scara_pin.control.controllers import FuzzyComputedTorque\n"
+        "from scara_pin.sim.trajectory import ThesisTrajectory\n"
         "r = load_robot()\n"
         f"simulate_batch(r, FuzzyComputedTorque(r), ThesisTrajectory(), {{d}}, batch={B}, record='metrics')"
     )
@@ -425,8 +426,8 @@ def bench_arm(rep: Report, name: str, B: int, duration: float) -> None:
     Gains ω = 80 rad/s per joint (the any-arm acceptance test's), q_d = home + 0.2 sin t rad.
     """
     from scara_pin import load_arm
-    from scara_pin.control import FuzzyGains
-    from scara_pin.trajectory import JointSinusoid
+    from scara_pin.control.controllers import FuzzyGains
+    from scara_pin.sim.trajectory import JointSinusoid
 
     arm = load_arm(name)
     ctrl = FuzzyComputedTorque(arm, FuzzyGains.from_bandwidth(omega=80.0, joints=arm.nv))
@@ -456,8 +457,8 @@ def bench_arm(rep: Report, name: str, B: int, duration: float) -> None:
 
 def bench_tune(rep: Report, budget: int, duration: float) -> None:
     """``tune_gains`` (doubled payload) idle and beside one CPU-bound process."""
-    from scara_pin.parameters import ScaraParameters
-    from scara_pin.tuning import tune_gains
+    from scara_pin.sweep.tuning import tune_gains
+    from scara_pin.thesis.parameters import ScaraParameters
 
     p = ScaraParameters()
     plants = [p.with_payload(p.m3)]

@@ -5,7 +5,7 @@
 For ``fuzzy-ct`` it prints max |e| and max |e| for t ≥ 1 s per joint for each integrator at
 dt = 1, 0.5, 0.25 ms (the controller at 1 kHz), on the thesis scenario and on the
 point-to-point move (whose steady errors sit on the dry-friction stiction floor, the hardest
-case for a low-order scheme), next to the reference of :func:`scara_pin.reference.simulate_reference`
+case for a low-order scheme), next to the reference of :func:`scara_pin.sim.reference.simulate_reference`
 (SciPy DOP853, rtol 1e-10, the same zero-order hold and friction events); then, for every
 controller, the default settings against the reference with the 2 % criterion. Exit 1 when a
 default run is not converged.
@@ -18,13 +18,13 @@ import sys
 import time
 
 from scara_pin import load_robot
-from scara_pin.batch import DEFAULT_DT, DEFAULT_INTEGRATOR
-from scara_pin.control import CONTROLLERS, make_controller
-from scara_pin.metrics import tracking_metrics
-from scara_pin.reference import CONVERGED_REL, agreement, simulate_reference
-from scara_pin.simulation import simulate
-from scara_pin.stepping import INTEGRATORS
-from scara_pin.trajectory import scenario
+from scara_pin.control.factory import CONTROLLERS, make_controller
+from scara_pin.sim.batch import DEFAULT_DT, DEFAULT_INTEGRATOR
+from scara_pin.sim.metrics import tracking_metrics
+from scara_pin.sim.reference import CONVERGED_REL, agreement, simulate_reference
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.stepping import INTEGRATORS
+from scara_pin.sim.trajectory import scenario
 
 UNITS = ("rad", "rad", "m")
 

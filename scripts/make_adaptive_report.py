@@ -2,7 +2,7 @@
 
 The thesis's future work (ch. 5) side by side on a payload × link-mass-error grid of the
 thesis scenario (10 s at 1 kHz): the hand-set thesis loop (:class:`FuzzyComputedTorque`,
-ω = 25 rad/s), the same loop with gains tuned by :func:`scara_pin.tuning.tune_gains`, the
+ω = 25 rad/s), the same loop with gains tuned by :func:`scara_pin.sweep.tuning.tune_gains`, the
 integral loop (``fuzzy-ct-i``) and the adaptive loop (``fuzzy-ct-adaptive``). Every number is
 computed from runs made here; nothing is copied from a previous run.
 
@@ -26,15 +26,16 @@ from typing import Any
 import numpy as np
 
 import scara_pin
-from scara_pin.adaptive import AdaptiveFuzzyComputedTorque
-from scara_pin.batch import simulate_batch
-from scara_pin.control import Controller, FuzzyComputedTorque, FuzzyGains, make_controller
-from scara_pin.metrics import STEADY_FROM
-from scara_pin.parameters import ScaraParameters
-from scara_pin.result import atomic_write_bytes
-from scara_pin.robot import Robot, load_robot
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.control.adaptive import AdaptiveFuzzyComputedTorque
+from scara_pin.control.controllers import Controller, FuzzyComputedTorque, FuzzyGains
+from scara_pin.control.factory import make_controller
+from scara_pin.sim.batch import simulate_batch
+from scara_pin.sim.metrics import STEADY_FROM
+from scara_pin.sim.result import atomic_write_bytes
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.thesis.parameters import ScaraParameters
+from scara_pin.thesis.robot import Robot, load_robot
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 TUNED = DOCS / "adaptive_tuned_gains.json"
@@ -59,7 +60,7 @@ def acceptance_plant() -> ScaraParameters:
 def tuned_gains(retune: bool) -> tuple[FuzzyGains, dict[str, Any]]:
     """Return the tuned gains, from ``TUNED`` or (``retune``) from a fresh tuner run."""
     if retune:
-        from scara_pin.tuning import tune_gains
+        from scara_pin.sweep.tuning import tune_gains
 
         res = tune_gains(plants=[acceptance_plant()], **TUNING)  # type: ignore[arg-type]
         record = {
@@ -168,7 +169,7 @@ def markdown(res: dict[str, dict[str, Any]], tuned: dict[str, Any]) -> str:
         "",
         "Both new loops take the sign of the dry-friction compensation from a leading reference "
         "speed (q̇_d, resp. q̇_d + Λ e) so that a joint reversing its motion breaks away at "
-        "once instead of sticking (see `scara_pin.adaptive`).",
+        "once instead of sticking (see `scara_pin.control.adaptive`).",
         "",
         f"## Payload × link-mass-error grid ({n} plants)",
         "",
@@ -246,7 +247,7 @@ def figure(res: dict[str, dict[str, Any]], path: Path) -> None:
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
 
-    from scara_pin.plotting import save_figure
+    from scara_pin.report.plotting import save_figure
 
     fig = plt.figure(figsize=(13, 7.5), layout="constrained")
     top, bottom = fig.subfigures(2, 1, height_ratios=(1.0, 1.1))

@@ -1,7 +1,7 @@
 """Write ``docs/thesis_tracking.png``, the tracking figure embedded in README.
 
 The thesis reproduction of ``scara-pin track`` (fuzzy computed torque, thesis scenario,
-10 s at 1 kHz) drawn as the thesis Fig. 4.4-4.15 grid by :func:`scara_pin.plotting.plot_tracking`,
+10 s at 1 kHz) drawn as the thesis Fig. 4.4-4.15 grid by :func:`scara_pin.report.plotting.plot_tracking`,
 whose log-scale |e| row shows the steady-state error (t ≥ 1 s) the README quotes.
 Run from anywhere: ``python scripts/make_readme_figure.py [OUT.png]``.
 """
@@ -13,10 +13,10 @@ from pathlib import Path
 from typing import Any
 
 import scara_pin
-from scara_pin.control import FuzzyComputedTorque
-from scara_pin.plotting import plot_tracking, save_figure
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.control.controllers import FuzzyComputedTorque
+from scara_pin.report.plotting import plot_tracking, save_figure
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
 
 DEFAULT_OUT = Path(__file__).resolve().parents[1] / "docs" / "thesis_tracking.png"
 DPI = 80

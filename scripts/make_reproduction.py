@@ -21,11 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from scara_pin.assumptions import DEFAULT_DURATION, REGISTRY
-from scara_pin.control import FuzzyComputedTorque, FuzzyPD
-from scara_pin.metrics import REFERENCE_ERRORS, STEADY_FROM
-from scara_pin.parameters import ScaraParameters
-from scara_pin.reproduction import (
+from scara_pin.control.controllers import FuzzyComputedTorque, FuzzyPD
+from scara_pin.report.assumptions import DEFAULT_DURATION, REGISTRY
+from scara_pin.report.reproduction import (
     CONTROLLER_NAMES,
     REALISTIC_MISMATCH,
     SENSOR_NOISE,
@@ -42,8 +40,10 @@ from scara_pin.reproduction import (
     sensitivity_maps,
     visited_linearity,
 )
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.sim.metrics import REFERENCE_ERRORS, STEADY_FROM
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.thesis.parameters import ScaraParameters
 
 REPO = Path(__file__).resolve().parents[1]
 REPORT = REPO / "docs" / "reproduction.md"
@@ -252,8 +252,8 @@ def render() -> tuple[str, str, dict[str, SensitivityMap]]:
         'The thesis reports one number: the tracking error is "0.012" at most (§4.3), with no unit, joint, '
         "time window, initial state, trajectory amplitude or frequency, duration, sample rate, gains, "
         "membership shapes or plant parameters. Every value this package needs beyond the thesis is an "
-        "assumption, listed at the end (`scara_pin.assumptions.REGISTRY`; `scara-pin track --json` prints "
-        "it). "
+        "assumption, listed at the end (`scara_pin.report.assumptions.REGISTRY`; "
+        "`scara-pin track --json` prints it). "
         "Errors are per joint in rad, rad, m; whole-run maxima always stand next to the t ≥ "
         f"{STEADY_FROM:g} s ones.",
         "",
@@ -309,10 +309,10 @@ def render() -> tuple[str, str, dict[str, SensitivityMap]]:
         "## Headline table: nominal and mismatched plants, every controller and reading",
         "",
         f"The controller's model is always the nominal arm. *Realistic mismatch* (an assumption, "
-        f"`scara_pin.reproduction.REALISTIC_MISMATCH`): {mis}. Sensor noise (std): positions "
+        f"`scara_pin.report.reproduction.REALISTIC_MISMATCH`): {mis}. Sensor noise (std): positions "
         f"{SENSOR_NOISE[0]} rad, rad, m, velocities {SENSOR_NOISE[1]} rad/s, rad/s, m/s. The readings "
         "`fuzzy-ct velocity`, `fuzzy-ct position`, `fuzzy-ct degrees` take the FLC output as a velocity or "
-        "position correction, or its inputs in degrees (§3.3.6.2(a); `scara_pin.control_readings`), with the "
+        "position correction, or its inputs in degrees (§3.3.6.2(a); `scara_pin.control.readings`), with the "
         "same small-signal dynamics as `fuzzy-ct`. `pd twin of fuzzy-pd` is a PD with `fuzzy-pd`'s "
         "small-signal "
         "gains.",
@@ -424,7 +424,7 @@ def render() -> tuple[str, str, dict[str, SensitivityMap]]:
         f"{joints(nominal.steady)} for t ≥ 1 s (`scara-pin track`).",
         "- **Assumed** (the thesis gives none of it): amplitude, frequency, ramp rate, duration, start "
         "state, sample rate, G1-G9 (bandwidth 25 rad/s, ζ = 1), membership shapes, consequents other than "
-        "PS, the plant's masses, drives, friction and limits — `scara_pin.assumptions`, "
+        "PS, the plant's masses, drives, friction and limits — `scara_pin.report.assumptions`, "
         "`scara-pin track --json`.",
         f"- **Holds** (≤ 0.012 on every joint, whole run): nominal plant {verdict(nominal)}; realistic "
         f"mismatch {verdict(real)} ({joints(real.whole)}); bandwidth ω: {region(maps['omega'])}.",
@@ -465,7 +465,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         stale = REPORT.read_text(encoding="utf-8") != report or new_readme != readme
         print("stale: run python scripts/make_reproduction.py" if stale else "up to date")
         return 1 if stale else 0
-    from scara_pin.plotting import save_figure
+    from scara_pin.report.plotting import save_figure
 
     REPORT.write_text(report, encoding="utf-8")
     readme_path.write_text(new_readme, encoding="utf-8")

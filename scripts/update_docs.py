@@ -13,8 +13,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from scara_pin.errata import errata_markdown, errata_summary_markdown
-from scara_pin.parameters import assumptions_markdown
+from scara_pin.thesis.errata import errata_markdown, errata_summary_markdown
+from scara_pin.thesis.parameters import assumptions_markdown
 
 REPO = Path(__file__).resolve().parents[1]
 

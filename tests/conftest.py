@@ -9,12 +9,12 @@ import pytest
 from numpy.typing import NDArray
 
 from scara_pin import Robot, ScaraParameters, load_robot
-from scara_pin.control import FuzzyComputedTorque
-from scara_pin.parameters import GENERIC_PARAMETERS
-from scara_pin.result import SimulationResult
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
-from scara_pin.validation import random_states
+from scara_pin.control.controllers import FuzzyComputedTorque
+from scara_pin.sim.result import SimulationResult
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.thesis.parameters import GENERIC_PARAMETERS
+from scara_pin.thesis.validation import random_states
 
 
 @pytest.fixture(scope="session")

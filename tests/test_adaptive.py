@@ -10,18 +10,19 @@ import pytest
 from numpy.typing import NDArray
 
 from scara_pin import ParameterError, Robot, ScaraParameters, StateError, load_robot
-from scara_pin.adaptive import (
+from scara_pin.control.adaptive import (
     AdaptiveFuzzyComputedTorque,
     IntegralFuzzyComputedTorque,
     IntegralFuzzyPD,
     default_integral_gains,
 )
-from scara_pin.batch import simulate_batch
-from scara_pin.control import CONTROLLERS, Controller, FuzzyComputedTorque, make_controller
-from scara_pin.fis_import import parse_fll
-from scara_pin.simulation import simulate
-from scara_pin.stepping import Integrator
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.control.controllers import Controller, FuzzyComputedTorque
+from scara_pin.control.factory import CONTROLLERS, make_controller
+from scara_pin.fuzzy.fis_import import parse_fll
+from scara_pin.sim.batch import simulate_batch
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.stepping import Integrator
+from scara_pin.sim.trajectory import ThesisTrajectory
 
 STEADY_BOUND = 1e-4  # acceptance: steady max |e| (t >= 1 s) per joint, payload doubled, masses 20 % off
 NOISY_BOUND = 1e-3  # the same with 1e-5 position noise

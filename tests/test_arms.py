@@ -7,21 +7,16 @@ import pinocchio as pin
 import pytest
 
 import scara_pin
-from scara_pin.arms import ROBOTS, ArmParameters, load_arm, robot_status, with_mass_scale, with_payload
-from scara_pin.batch import simulate_batch
-from scara_pin.control import (
-    PID,
-    ComputedTorquePD,
-    FuzzyComputedTorque,
-    FuzzyGains,
-    FuzzyPD,
-    make_controller,
-)
-from scara_pin.exceptions import ModelStructureError, ParameterError, StateError, URDFNotFoundError
-from scara_pin.model_checks import check_model, example_robot_urdf
-from scara_pin.robot import Arm, Robot
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ArmCircle, JointSinusoid, QuinticTrajectory, scenario
+from scara_pin.control.controllers import PID, ComputedTorquePD, FuzzyComputedTorque, FuzzyGains, FuzzyPD
+from scara_pin.control.factory import make_controller
+from scara_pin.core.exceptions import ModelStructureError, ParameterError, StateError, URDFNotFoundError
+from scara_pin.model.arm import Arm
+from scara_pin.model.arms import ROBOTS, ArmParameters, load_arm, robot_status, with_mass_scale, with_payload
+from scara_pin.model.model_checks import check_model, example_robot_urdf
+from scara_pin.sim.batch import simulate_batch
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ArmCircle, JointSinusoid, QuinticTrajectory, scenario
+from scara_pin.thesis.robot import Robot
 
 PANDA_URDF = "panda_description/urdf/panda.urdf"
 
@@ -268,7 +263,7 @@ def test_payload_adds_its_weight_through_the_frame_jacobian(panda: Arm) -> None:
 def test_the_typed_names_are_the_registry() -> None:
     from typing import get_args
 
-    from scara_pin.robot import RobotName
+    from scara_pin.thesis.robot import RobotName
 
     assert set(get_args(RobotName)) == set(ROBOTS)
     assert (

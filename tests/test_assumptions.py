@@ -8,12 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from scara_pin.assumptions import DEFAULT_DURATION, REGISTRY, AssumedValue
-from scara_pin.cli import main
-from scara_pin.control import Controller, FuzzyGains
-from scara_pin.parameters import ASSUMPTIONS
-from scara_pin.trajectory import ThesisTrajectory
-from scara_pin.tsk import THESIS_OUTPUT_CONSTANTS
+from scara_pin.cli.main import main
+from scara_pin.control.controllers import Controller, FuzzyGains
+from scara_pin.fuzzy.tsk import THESIS_OUTPUT_CONSTANTS
+from scara_pin.report.assumptions import DEFAULT_DURATION, REGISTRY, AssumedValue
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.thesis.parameters import ASSUMPTIONS
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -81,13 +81,13 @@ LABELS = re.compile(
     r"\(thesis\)|thesis ramp|beating the thesis|beats the thesis|thesis (start|initial|gains)"
 )
 """Phrases that call an assumed value the thesis's own."""
-LEAD_OWNED = {"src/scara_pin/simulation.py", "src/scara_pin/batch.py"}
+LEAD_OWNED = {"src/scara_pin/sim/simulation.py", "src/scara_pin/sim/batch.py"}
 """The engine files, whose wording the engine owner fixes with the engine rewrite."""
 
 
 def test_nothing_assumed_is_labelled_thesis() -> None:
     paths = [
-        *REPO.glob("src/scara_pin/*.py"),
+        *REPO.glob("src/scara_pin/**/*.py"),
         *REPO.glob("notebooks/*.ipynb"),
         *REPO.glob("docs/*.md"),
         *REPO.glob("scripts/*.py"),

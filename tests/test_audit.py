@@ -11,10 +11,10 @@ import pytest
 import sympy as sp
 
 from scara_pin import ERRATA
-from scara_pin import symbolic as sy
-from scara_pin.audit import AuditReport, audit, erratum_size, record_evidence, thesis_derivation
-from scara_pin.cli import main
-from scara_pin.thesis_equations import COVERAGE, EQUATIONS, NOTATION_ERRATA, SOURCE_TAGS
+from scara_pin.cli.main import main
+from scara_pin.thesis import symbolic as sy
+from scara_pin.thesis.audit import AuditReport, audit, erratum_size, record_evidence, thesis_derivation
+from scara_pin.thesis.thesis_equations import COVERAGE, EQUATIONS, NOTATION_ERRATA, SOURCE_TAGS
 
 REPO = Path(__file__).resolve().parents[1]
 BY_ID = {e.id: e for e in ERRATA}
@@ -143,8 +143,8 @@ def test_cli_audit_exit_codes_and_formats(capsys: pytest.CaptureFixture[str]) ->
 def test_a_wrong_record_fails_the_audit_and_the_cli(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from scara_pin import audit as audit_module
-    from scara_pin.thesis_equations import PrintedEquation
+    from scara_pin.thesis import audit as audit_module
+    from scara_pin.thesis.thesis_equations import PrintedEquation
 
     a42 = next(eq for eq in EQUATIONS if eq.number == "A.42")
     wrong = (

@@ -18,11 +18,11 @@ import pytest
 from numpy.typing import NDArray
 
 import scara_pin
-from scara_pin import closed_form
-from scara_pin.result import SimulationResult
-from scara_pin.robot import Arm
-from scara_pin.urdf_io import pinocchio_visual_model
-from scara_pin.visualization import Viewer, export_html
+from scara_pin.model.arm import Arm
+from scara_pin.model.urdf_io import pinocchio_visual_model
+from scara_pin.sim.result import SimulationResult
+from scara_pin.thesis import closed_form
+from scara_pin.viz.visualization import Viewer, export_html
 from test_visualization_arms import panda, panda_run  # noqa: F401 (fixtures)
 
 if TYPE_CHECKING:

@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from scara_pin import ScaraParameters
-from scara_pin.cli import main
-from scara_pin.control import CONTROLLERS
+from scara_pin.cli.main import main
+from scara_pin.control.factory import CONTROLLERS
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:
@@ -78,7 +78,7 @@ def test_track_json_schema_and_save(tmp_path: Path) -> None:
         }
         assert 0 < j["max_abs_position_error"] <= 0.012
     assert len(report["steady_max_abs_position_error"]) == 3
-    from scara_pin.result import SimulationResult
+    from scara_pin.sim.result import SimulationResult
 
     saved = SimulationResult.load(tmp_path / "run.npz")
     assert saved.metadata["controller"]["kind"] == "fuzzy-ct"
@@ -109,7 +109,7 @@ def test_track_bad_input_exits_two() -> None:
 
 
 def test_play_writes_standalone_html(tmp_path: Path, short_result: object) -> None:
-    from scara_pin.result import SimulationResult
+    from scara_pin.sim.result import SimulationResult
 
     assert isinstance(short_result, SimulationResult)
     saved = short_result.save(tmp_path / "run.npz")
@@ -132,7 +132,7 @@ def test_play_bad_inputs_exit_two(tmp_path: Path, capsys: object) -> None:
 
 def test_track_tables_carry_the_units_of_each_joint_type(capsys: pytest.CaptureFixture[str]) -> None:
     from scara_pin import load_robot
-    from scara_pin.tables import THESIS_UNIT_NOTE, joint_units
+    from scara_pin.report.tables import THESIS_UNIT_NOTE, joint_units
 
     robot = load_robot()
     units = joint_units(robot)
@@ -254,7 +254,7 @@ def test_every_subcommand_help_explains_itself(command: str, capsys: pytest.Capt
 def test_validate_prints_one_based_entries_and_no_eigenvalue_as_an_error(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    from scara_pin.errata import ERRATA
+    from scara_pin.thesis.errata import ERRATA
 
     assert main(["validate", "--samples", "20"]) == 0
     text = capsys.readouterr().out

@@ -6,9 +6,9 @@ import json
 
 import pytest
 
-from scara_pin.arms import ROBOTS
-from scara_pin.cli import main
-from scara_pin.model_checks import example_robot_urdf
+from scara_pin.cli.main import main
+from scara_pin.model.arms import ROBOTS
+from scara_pin.model.model_checks import example_robot_urdf
 
 
 def test_robots_lists_every_arm_with_its_status(capsys: pytest.CaptureFixture[str]) -> None:

@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scara_pin import cli
-from scara_pin.cli import REPORT_TO, main
-from scara_pin.json_output import NON_FINITE_KEY, finite_json
-from scara_pin.result import SimulationResult
+from scara_pin.cli import main as cli
+from scara_pin.cli.main import REPORT_TO, main
+from scara_pin.core.json_output import NON_FINITE_KEY, finite_json
+from scara_pin.sim.result import SimulationResult
 
 
 def _strict(text: str) -> object:

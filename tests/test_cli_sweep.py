@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from scara_pin.sweep import load_spec, run_sweep
+from scara_pin.sweep.runner import load_spec, run_sweep
 
 SPEC = """
 [sweep]

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from scara_pin import Robot, ScaraParameters, StateError, WorkspaceError, load_robot
-from scara_pin import closed_form as cf
-from scara_pin.parameters import GENERIC_PARAMETERS, THESIS_G0
-from scara_pin.validation import random_states
+from scara_pin.thesis import closed_form as cf
+from scara_pin.thesis.parameters import GENERIC_PARAMETERS, THESIS_G0
+from scara_pin.thesis.validation import random_states
 
 TOL = 1e-10  # acceptance: corrected closed form vs Pinocchio
 

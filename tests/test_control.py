@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from scara_pin import ParameterError, Robot
-from scara_pin.control import PID, ComputedTorquePD, FuzzyComputedTorque, FuzzyGains, FuzzyPD, make_controller
-from scara_pin.tsk import thesis_fis
+from scara_pin.control.controllers import PID, ComputedTorquePD, FuzzyComputedTorque, FuzzyGains, FuzzyPD
+from scara_pin.control.factory import make_controller
+from scara_pin.fuzzy.tsk import thesis_fis
 
 
 def test_small_signal_gains_match_the_bandwidth() -> None:

@@ -8,17 +8,17 @@ import numpy as np
 import pytest
 
 from scara_pin import ParameterError, Robot
-from scara_pin.control import ComputedTorquePD, FuzzyComputedTorque
-from scara_pin.control_readings import (
+from scara_pin.control.controllers import ComputedTorquePD, FuzzyComputedTorque
+from scara_pin.control.readings import (
     READINGS,
     FuzzyPositionCorrection,
     FuzzyVelocityCorrection,
     degree_gains,
     make_reading,
 )
-from scara_pin.metrics import tracking_metrics
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.sim.metrics import tracking_metrics
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
 
 
 @pytest.mark.parametrize("axis", ["error", "rate"])

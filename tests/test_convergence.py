@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 from scara_pin import Robot, ScaraParameters, load_robot
-from scara_pin.control import CONTROLLERS, FuzzyComputedTorque, make_controller
-from scara_pin.metrics import tracking_metrics
-from scara_pin.reference import agreement, simulate_reference
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.control.controllers import FuzzyComputedTorque
+from scara_pin.control.factory import CONTROLLERS, make_controller
+from scara_pin.sim.metrics import tracking_metrics
+from scara_pin.sim.reference import agreement, simulate_reference
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
 
 
 @pytest.mark.parametrize(

@@ -7,16 +7,10 @@ import numpy as np
 import pytest
 
 from scara_pin import ERRATA, ScaraParameters, cross_check, load_robot
-from scara_pin import closed_form as cf
-from scara_pin.errata import (
-    EVIDENCE_Q,
-    EVIDENCE_V,
-    Erratum,
-    errata_markdown,
-    errata_summary_markdown,
-)
-from scara_pin.parameters import GENERIC_PARAMETERS
-from scara_pin.validation import QUANTITIES, closed_form_value
+from scara_pin.thesis import closed_form as cf
+from scara_pin.thesis.errata import EVIDENCE_Q, EVIDENCE_V, Erratum, errata_markdown, errata_summary_markdown
+from scara_pin.thesis.parameters import GENERIC_PARAMETERS
+from scara_pin.thesis.validation import QUANTITIES, closed_form_value
 
 REPO = Path(__file__).resolve().parents[1]
 NUMERIC = [e for e in ERRATA if e.kind == "numeric"]

@@ -1,4 +1,4 @@
-"""scara_pin.fis_import: hand-written .fis/.fll files against pyfuzzylite, round trips, errors.
+"""scara_pin.fuzzy.fis_import: hand-written .fis/.fll files against pyfuzzylite, round trips, errors.
 
 The files in ``tests/data`` were written by hand (not by the exporter). pyfuzzylite skips
 rules whose activation is below ``fuzzylite.lib.abs_tolerance`` (1e-5 by default); it is set
@@ -18,9 +18,18 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from scara_pin.exceptions import FISFormatError, FISUnsupportedError, ParameterError
-from scara_pin.fis_import import MAX_FILE_BYTES, MAX_TERMS, load_fis, parse_fis, parse_fll
-from scara_pin.tsk import Bell, FuzzyInput, Gaussian2, Trapezoid, Triangle, TSKFis, TSKOutput, thesis_fis
+from scara_pin.core.exceptions import FISFormatError, FISUnsupportedError, ParameterError
+from scara_pin.fuzzy.fis_import import MAX_FILE_BYTES, MAX_TERMS, load_fis, parse_fis, parse_fll
+from scara_pin.fuzzy.tsk import (
+    Bell,
+    FuzzyInput,
+    Gaussian2,
+    Trapezoid,
+    Triangle,
+    TSKFis,
+    TSKOutput,
+    thesis_fis,
+)
 
 if os.environ.get("CI") == "true":
     import fuzzylite as fl  # CI installs the test extra: a missing oracle must fail, not skip
@@ -315,7 +324,7 @@ def test_shoulders_and_infinities_parse() -> None:
 def test_cli_track_runs_an_imported_fis(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     import json
 
-    from scara_pin.cli import main
+    from scara_pin.cli.main import main
 
     fll = tmp_path / "thesis.fll"
     fll.write_text(thesis_fis().to_fll())

@@ -25,11 +25,11 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from scara_pin import URDF_PATH, load_robot
-from scara_pin.exceptions import ScaraPinError
-from scara_pin.result import SimulationResult
-from scara_pin.sweep import SweepSpec, load_spec, read_store
-from scara_pin.sweep_rollout import empty_outputs
-from scara_pin.sweep_store import SweepStore
+from scara_pin.core.exceptions import ScaraPinError
+from scara_pin.sim.result import SimulationResult
+from scara_pin.sweep.rollout import empty_outputs
+from scara_pin.sweep.runner import SweepSpec, load_spec, read_store
+from scara_pin.sweep.store import SweepStore
 
 TRIED: Counter[str] = Counter()
 """Inputs tried per property (printed by the session summary in conftest.py)."""

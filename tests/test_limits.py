@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 
 from scara_pin import load_robot
-from scara_pin.cli import main
-from scara_pin.control import FuzzyComputedTorque
-from scara_pin.exceptions import LimitExceededError, ParameterError, SweepSpecError
-from scara_pin.limits import (
+from scara_pin.cli.main import main
+from scara_pin.control.controllers import FuzzyComputedTorque
+from scara_pin.core.exceptions import LimitExceededError, ParameterError, SweepSpecError
+from scara_pin.core.limits import (
     LIMITS,
     check_count,
     check_steps,
@@ -20,10 +20,10 @@ from scara_pin.limits import (
     raised_limits,
     set_limit,
 )
-from scara_pin.simulation import simulate
-from scara_pin.sweep import load_spec
-from scara_pin.sweep_variables import Sample
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.sweep.runner import load_spec
+from scara_pin.sweep.variables import Sample
 
 
 def test_defaults_overrides_and_environment(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -151,7 +151,9 @@ def test_every_section_ends_with_a_computed_conclusion(name: str) -> None:
 
 
 def _is_submodule(module: str, name: str) -> bool:
-    return module == "scara_pin" and importlib.util.find_spec(f"scara_pin.{name}") is not None
+    if module.split(".")[0] != "scara_pin" or not hasattr(importlib.import_module(module), "__path__"):
+        return False  # only a package has submodules
+    return importlib.util.find_spec(f"{module}.{name}") is not None
 
 
 def _check_public(module: str, name: str) -> None:
@@ -175,7 +177,7 @@ def _module_bindings(tree: ast.AST) -> dict[str, str]:
             for alias in node.names:
                 _check_public(node.module or "", alias.name)
                 if _is_submodule(node.module or "", alias.name):
-                    bound[alias.asname or alias.name] = f"scara_pin.{alias.name}"
+                    bound[alias.asname or alias.name] = f"{node.module}.{alias.name}"
     return bound
 
 
@@ -201,9 +203,9 @@ def test_only_the_public_api_is_used(path: Path) -> None:
 @pytest.mark.parametrize(
     "code",
     [
-        "from scara_pin.tsk import _FastTables",
-        "from scara_pin.validation import DIFFER_ATOL",  # public-looking, but not in __all__
-        "import scara_pin.simulation as sim\nsim.metadata",
+        "from scara_pin.fuzzy.tsk import _FastTables",
+        "from scara_pin.thesis.validation import DIFFER_ATOL",  # public-looking, but not in __all__
+        "import scara_pin.sim.simulation as sim\nsim.metadata",
         "from scara_pin import closed_form as cf\ncf._trig",
         "import scara_pin\nscara_pin.load_robot()._pool",
     ],

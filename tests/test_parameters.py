@@ -10,7 +10,7 @@ import pytest
 import yourdfpy
 
 from scara_pin import URDF_PATH, ParameterError, ScaraParameters
-from scara_pin.parameters import ASSUMPTIONS, GENERIC_PARAMETERS, THESIS_G0, assumptions_markdown
+from scara_pin.thesis.parameters import ASSUMPTIONS, GENERIC_PARAMETERS, THESIS_G0, assumptions_markdown
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""Every figure of scara_pin.plotting rendered with Agg and checked for content.
+"""Every figure of scara_pin.report.plotting rendered with Agg and checked for content.
 
 Each test draws the figure (``savefig`` to memory), then checks the axes count, that every
 axis label carries a unit in brackets, that the title cites the thesis figure or equations
@@ -31,11 +31,10 @@ from matplotlib.patches import Rectangle
 from numpy.typing import NDArray
 
 from scara_pin import MissingDependencyError, ParameterError, Robot, StateError
-from scara_pin import closed_form as cf
-from scara_pin.batch import BatchResult
-from scara_pin.control import CONTROLLERS, PID, FuzzyComputedTorque, FuzzyGains
-from scara_pin.metrics import REFERENCE_ERRORS, BatchMetrics, tracking_metrics
-from scara_pin.plotting import (
+from scara_pin.control.controllers import PID, FuzzyComputedTorque, FuzzyGains
+from scara_pin.control.factory import CONTROLLERS
+from scara_pin.fuzzy.tsk import TSKFis, thesis_fis
+from scara_pin.report.plotting import (
     CONTROLLER_COLORS,
     controller_color,
     plot_comparison,
@@ -47,10 +46,12 @@ from scara_pin.plotting import (
     plot_tracking,
     save_figure,
 )
-from scara_pin.result import SimulationResult
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
-from scara_pin.tsk import TSKFis, thesis_fis
+from scara_pin.sim.batch import BatchResult
+from scara_pin.sim.metrics import REFERENCE_ERRORS, BatchMetrics, tracking_metrics
+from scara_pin.sim.result import SimulationResult
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.thesis import closed_form as cf
 
 Array = NDArray[np.float64]
 UNIT = re.compile(r"\[[^\]]+\]")
@@ -156,7 +157,7 @@ def test_tracking_log_row_makes_the_steady_error_legible(thesis_result: Simulati
 
 
 def test_tracking_title_cites_the_thesis_only_for_its_scenario(robot: Robot) -> None:
-    from scara_pin.trajectory import scenario
+    from scara_pin.sim.trajectory import scenario
 
     circle = simulate(robot, PID(gravity_model=robot), scenario("circle"), 0.2)
     title = render(plot_tracking(circle)).get_suptitle()
@@ -341,7 +342,7 @@ def test_comparison_points_are_the_metrics(two_runs: dict[str, SimulationResult]
 
 
 def test_comparison_shows_exact_zeros_and_names_other_scenarios(robot: Robot) -> None:
-    from scara_pin.trajectory import scenario
+    from scara_pin.sim.trajectory import scenario
 
     run = simulate(robot, PID(gravity_model=robot), scenario("circle"), 1.2)
     q = run.q.copy()
@@ -433,7 +434,7 @@ def test_save_figure_writes_the_format_of_the_suffix(fis: TSKFis, tmp_path: Path
 
 
 def test_matplotlib_is_imported_only_when_drawing() -> None:
-    code = "import sys, scara_pin.plotting; print('matplotlib' in sys.modules)"
+    code = "import sys, scara_pin.report.plotting; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 

@@ -11,11 +11,10 @@ import numpy as np
 import pytest
 
 from scara_pin import Robot
-from scara_pin.batch import simulate_batch
-from scara_pin.control import ComputedTorquePD, FuzzyComputedTorque, FuzzyPD
-from scara_pin.exceptions import ParameterError
-from scara_pin.parameters import ScaraParameters
-from scara_pin.reproduction import (
+from scara_pin.control.controllers import ComputedTorquePD, FuzzyComputedTorque, FuzzyPD
+from scara_pin.core.exceptions import ParameterError
+from scara_pin.fuzzy.tsk import thesis_fis
+from scara_pin.report.reproduction import (
     ControllerBank,
     MapAxis,
     fis_linearity,
@@ -25,9 +24,10 @@ from scara_pin.reproduction import (
     sensitivity_maps,
     visited_linearity,
 )
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
-from scara_pin.tsk import thesis_fis
+from scara_pin.sim.batch import simulate_batch
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.thesis.parameters import ScaraParameters
 
 REPO = Path(__file__).resolve().parents[1]
 

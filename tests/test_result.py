@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scara_pin.exceptions import ResultFileError, ResultNotFoundError
-from scara_pin.result import SimulationResult
+from scara_pin.core.exceptions import ResultFileError, ResultNotFoundError
+from scara_pin.sim.result import SimulationResult
 
 
 def _result(n: int = 501, seed: int = 0) -> SimulationResult:
@@ -40,7 +40,7 @@ def test_killed_save_never_leaves_a_truncated_file(tmp_path: Path) -> None:
     old.save(final)
     script = textwrap.dedent(f"""
         import os, signal, numpy as np
-        from scara_pin.result import SimulationResult
+        from scara_pin.sim.result import SimulationResult
         t = np.linspace(0, 1, 200001)
         z = np.zeros((t.size, 3))
         r = SimulationResult(t, z, z, z, z, z, z)

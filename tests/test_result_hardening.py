@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scara_pin.exceptions import LimitExceededError, OutputPathError, ResultFileError
-from scara_pin.limits import raised_limits
-from scara_pin.result import SimulationResult, atomic_write_bytes
+from scara_pin.core.exceptions import LimitExceededError, OutputPathError, ResultFileError
+from scara_pin.core.limits import raised_limits
+from scara_pin.sim.result import SimulationResult, atomic_write_bytes
 
 
 def _result(n: int = 11) -> SimulationResult:
@@ -123,7 +123,7 @@ def test_output_path_that_is_a_directory(tmp_path: Path) -> None:
 
 _SLOW_SAVE = """
 import sys, time
-from scara_pin.result import atomic_write_bytes
+from scara_pin.sim.result import atomic_write_bytes
 def write(fh):
     fh.write(b"partial")
     fh.flush()

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from scara_pin import URDF_PATH, ParameterError, Robot, ScaraParameters, StateError, load_robot
-from scara_pin import closed_form as cf
-from scara_pin.parameters import GENERIC_PARAMETERS
-from scara_pin.validation import random_states
+from scara_pin.thesis import closed_form as cf
+from scara_pin.thesis.parameters import GENERIC_PARAMETERS
+from scara_pin.thesis.validation import random_states
 
 
 def test_model_has_armature_gravity_and_limits(robot: Robot) -> None:

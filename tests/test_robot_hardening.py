@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from scara_pin import ScaraParameters, load_robot
-from scara_pin.exceptions import ParameterError, ScaraPinError, StateError, URDFNotFoundError
-from scara_pin.model_checks import check_model
-from scara_pin.validation import cross_check
+from scara_pin.core.exceptions import ParameterError, ScaraPinError, StateError, URDFNotFoundError
+from scara_pin.model.model_checks import check_model
+from scara_pin.thesis.validation import cross_check
 
 
 @pytest.mark.parametrize("speed", [1e200, 1e160])

@@ -8,7 +8,7 @@ import pytest
 from lxml import etree
 
 from scara_pin import ModelStructureError, ScaraParameters
-from scara_pin.scara_urdf import JOINT_NAMES
+from scara_pin.thesis.parameters import JOINT_NAMES
 
 
 def _mutated(tmp_path: Path, edit: Callable[[Any], None]) -> Path:

@@ -6,14 +6,15 @@ import numpy as np
 import pytest
 
 from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
-from scara_pin.batch import simulate_batch
-from scara_pin.control import PID, FuzzyComputedTorque, FuzzyGains, make_controller
-from scara_pin.exceptions import SimulationDivergedError
-from scara_pin.metrics import REFERENCE_ERRORS, MetricAccumulator, tracking_metrics
-from scara_pin.result import SimulationResult
-from scara_pin.simulation import simulate
-from scara_pin.tables import comparison_table, joint_units
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.control.controllers import PID, FuzzyComputedTorque, FuzzyGains
+from scara_pin.control.factory import make_controller
+from scara_pin.core.exceptions import SimulationDivergedError
+from scara_pin.report.tables import comparison_table, joint_units
+from scara_pin.sim.batch import simulate_batch
+from scara_pin.sim.metrics import REFERENCE_ERRORS, MetricAccumulator, tracking_metrics
+from scara_pin.sim.result import SimulationResult
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
 
 THESIS_BOUND = 0.012  # thesis ch. 4: max tracking error of its TSK controller
 

@@ -120,7 +120,7 @@ def test_every_public_name_has_an_api_page(site: Path) -> None:
     assert {n.rsplit(".", 1)[1] for n in names} >= set(scara_pin.__all__) - {"__version__"}
     missing = [n for n in sorted(names) if not (site / "api" / "generated" / f"{n}.html").is_file()]
     assert not missing, missing
-    for name in ("scara_pin.robot.load_robot", "scara_pin.closed_form.mass_matrix"):
+    for name in ("scara_pin.thesis.robot.load_robot", "scara_pin.thesis.closed_form.mass_matrix"):
         page = (site / "api" / "generated" / f"{name}.html").read_text(encoding="utf-8")
         assert f'id="{name}"' in page  # the object is documented there, not just listed
     modules = {n.rsplit(".", 1)[0] for n in names}
@@ -232,7 +232,7 @@ def test_report_pages_are_placed_or_announced() -> None:
 
 PAGES = {
     "index": "index.html",
-    "api": "api/generated/scara_pin.robot.Robot.html",
+    "api": "api/generated/scara_pin.thesis.robot.Robot.html",
     "playback": "guide/playback.html",
     "maths": "guide/tsk-engine.html",
 }

@@ -9,15 +9,15 @@ import pinocchio as pin
 import pytest
 
 from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
-from scara_pin.batch import simulate_batch
-from scara_pin.control import PID, ComputedTorquePD, Controller, FuzzyComputedTorque, FuzzyPD
-from scara_pin.friction import joint_friction
-from scara_pin.metrics import tracking_metrics
-from scara_pin.plant import Plant
-from scara_pin.robot import WORLD, ThreadChoice
-from scara_pin.simulation import simulate
-from scara_pin.stepping import INTEGRATORS
-from scara_pin.trajectory import ThesisTrajectory
+from scara_pin.control.controllers import PID, ComputedTorquePD, Controller, FuzzyComputedTorque, FuzzyPD
+from scara_pin.core.friction import joint_friction
+from scara_pin.model.arm import WORLD, ThreadChoice
+from scara_pin.sim.batch import simulate_batch
+from scara_pin.sim.metrics import tracking_metrics
+from scara_pin.sim.plant import Plant
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.stepping import INTEGRATORS
+from scara_pin.sim.trajectory import ThesisTrajectory
 
 
 class ConstantEffort(Controller):

@@ -32,10 +32,12 @@ import numpy as np
 import pytest
 
 from scara_pin import ScaraParameters, load_robot
-from scara_pin.control import FuzzyComputedTorque, FuzzyGains
-from scara_pin.metrics import tracking_metrics
-from scara_pin.simulation import simulate
-from scara_pin.sweep import (
+from scara_pin.control.controllers import FuzzyComputedTorque, FuzzyGains
+from scara_pin.sim.metrics import tracking_metrics
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.sweep.rollout import row_gains, row_plant
+from scara_pin.sweep.runner import (
     OUTPUT_COLUMNS,
     VARIABLES,
     Sample,
@@ -48,8 +50,6 @@ from scara_pin.sweep import (
     read_store,
     run_sweep,
 )
-from scara_pin.sweep_rollout import row_gains, row_plant
-from scara_pin.trajectory import ThesisTrajectory
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLE = REPO / "examples" / "payload_sweep.toml"
@@ -230,7 +230,7 @@ def test_missing_spec_file() -> None:
 
 
 def test_every_variable_is_documented() -> None:
-    import scara_pin.sweep_variables as v
+    import scara_pin.sweep.variables as v
 
     doc = v.__doc__ or ""
     for name in VARIABLES:
@@ -361,8 +361,8 @@ def test_core_and_sweep_import_and_run_without_dask_tqdm_or_scipy() -> None:
     code = (
         "import sys\n"
         "for m in ('dask', 'distributed', 'tqdm', 'scipy', 'pyarrow'): sys.modules[m] = None\n"
-        "import scara_pin, scara_pin.sweep, scara_pin.tuning\n"
-        "from scara_pin.sweep import SweepSpec, run_sweep\n"
+        "import scara_pin, scara_pin.sweep.runner, scara_pin.sweep.tuning\n"
+        "from scara_pin.sweep.runner import SweepSpec, run_sweep\n"
         "print(len(run_sweep(SweepSpec({'payload': [0.0, 1.0]}, duration=0.1), progress=True)))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
@@ -376,7 +376,7 @@ def test_progress_bar_shows_on_a_tty_only(capfd: pytest.CaptureFixture[str]) -> 
     run_sweep(spec, progress=True)  # stderr is not a TTY under pytest
     assert capfd.readouterr().err == ""
     code = (
-        "from scara_pin.sweep import SweepSpec, run_sweep\n"
+        "from scara_pin.sweep.runner import SweepSpec, run_sweep\n"
         "run_sweep(SweepSpec({'payload': [0.0, 0.5, 1.0]}, duration=0.1, chunk_size=1), progress=True)\n"
     )
     master, slave = pty.openpty()

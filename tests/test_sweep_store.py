@@ -11,12 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scara_pin.cli import main
-from scara_pin.exceptions import SweepSpecError, SweepStoreError
-from scara_pin.result import atomic_write_bytes
-from scara_pin.sweep import SweepSpec, load_spec, read_store, run_sweep
-from scara_pin.sweep_rollout import empty_outputs
-from scara_pin.sweep_store import SweepStore
+from scara_pin.cli.main import main
+from scara_pin.core.exceptions import SweepSpecError, SweepStoreError
+from scara_pin.sim.result import atomic_write_bytes
+from scara_pin.sweep.rollout import empty_outputs
+from scara_pin.sweep.runner import SweepSpec, load_spec, read_store, run_sweep
+from scara_pin.sweep.store import SweepStore
 
 SPEC = SweepSpec({"payload": [0.0, 0.5, 1.0]}, duration=0.1, chunk_size=1)
 
@@ -75,8 +75,8 @@ def test_two_writers_are_refused_same_spec_or_not(tmp_path: Path) -> None:
 
 _HOLD = """
 import sys, time
-from scara_pin.sweep import SweepSpec
-from scara_pin.sweep_store import SweepStore
+from scara_pin.sweep.runner import SweepSpec
+from scara_pin.sweep.store import SweepStore
 spec = SweepSpec({"payload": [0.0, 0.5, 1.0]}, duration=0.1, chunk_size=1)
 store = SweepStore.open(sys.argv[1], spec, spec.inputs())
 print("locked", flush=True)

@@ -9,13 +9,13 @@ import pinocchio as pin
 import pytest
 import sympy as sp
 
-from scara_pin import closed_form as cf
 from scara_pin import load_robot
-from scara_pin import symbolic as sy
-from scara_pin.audit import thesis_derivation
-from scara_pin.exceptions import ParameterError
-from scara_pin.parameters import GENERIC_PARAMETERS
-from scara_pin.validation import random_states
+from scara_pin.core.exceptions import ParameterError
+from scara_pin.thesis import closed_form as cf
+from scara_pin.thesis import symbolic as sy
+from scara_pin.thesis.audit import thesis_derivation
+from scara_pin.thesis.parameters import GENERIC_PARAMETERS
+from scara_pin.thesis.validation import random_states
 
 TOL = 1e-12
 
@@ -254,8 +254,8 @@ def test_missing_sympy_is_a_clear_typed_error() -> None:
     code = (
         "import sys; sys.modules['sympy'] = None\n"
         "import scara_pin\n"
-        "from scara_pin.exceptions import MissingDependencyError\n"
-        "try:\n    import scara_pin.symbolic\nexcept MissingDependencyError as e:\n    print(e)\n"
+        "from scara_pin.core.exceptions import MissingDependencyError\n"
+        "try:\n    import scara_pin.thesis.symbolic\nexcept MissingDependencyError as e:\n    print(e)\n"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True

@@ -1,4 +1,4 @@
-"""Tables and JSON objects of scara_pin.tables: units from the joint types, no cross-unit maxima."""
+"""Tables and JSON objects of scara_pin.report.tables: units from the joint types, no cross-unit maxima."""
 
 from __future__ import annotations
 
@@ -7,9 +7,7 @@ import json
 import pytest
 
 from scara_pin import ParameterError, Robot, load_robot
-from scara_pin.metrics import REFERENCE_ERRORS, tracking_metrics
-from scara_pin.result import SimulationResult
-from scara_pin.tables import (
+from scara_pin.report.tables import (
     PRISMATIC,
     REVOLUTE,
     THESIS_UNIT_NOTE,
@@ -18,6 +16,8 @@ from scara_pin.tables import (
     metric_table,
     metrics_json,
 )
+from scara_pin.sim.metrics import REFERENCE_ERRORS, tracking_metrics
+from scara_pin.sim.result import SimulationResult
 
 
 def test_units_follow_the_joint_types(robot: Robot) -> None:

@@ -4,9 +4,15 @@ import numpy as np
 import pytest
 
 from scara_pin import ParameterError, StateError, WorkspaceError
-from scara_pin import closed_form as cf
-from scara_pin.parameters import GENERIC_PARAMETERS
-from scara_pin.trajectory import CircleTrajectory, QuinticTrajectory, ThesisTrajectory, Trajectory, scenario
+from scara_pin.sim.trajectory import (
+    CircleTrajectory,
+    QuinticTrajectory,
+    ThesisTrajectory,
+    Trajectory,
+    scenario,
+)
+from scara_pin.thesis import closed_form as cf
+from scara_pin.thesis.parameters import GENERIC_PARAMETERS
 
 
 def _fd_check(traj: Trajectory, t: np.ndarray, h: float = 1e-5, tol: float = 1e-7) -> None:

@@ -1,4 +1,4 @@
-"""Tests of scara_pin.tsk: membership functions, validation, both evaluation paths, exports."""
+"""Tests of scara_pin.fuzzy.tsk: membership functions, validation, both evaluation paths, exports."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from scara_pin.exceptions import ParameterError, StateError
-from scara_pin.tsk import (
+from scara_pin.core.exceptions import ParameterError, StateError
+from scara_pin.fuzzy.tsk import (
     THESIS_OUTPUT_CONSTANTS,
     THESIS_TERM_NAMES,
     AndMethod,

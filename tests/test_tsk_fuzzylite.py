@@ -1,4 +1,4 @@
-"""scara_pin.tsk against an independent engine: pyfuzzylite 7 loading our FLL export.
+"""scara_pin.fuzzy.tsk against an independent engine: pyfuzzylite 7 loading our FLL export.
 
 pyfuzzylite skips rules whose activation is below ``fuzzylite.lib.abs_tolerance`` (1e-5 by
 default); with it set to 0 a correct engine agrees to rounding (~1e-16).
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from scara_pin.tsk import AndMethod, FuzzyInput, Gaussian, TSKFis, TSKOutput, thesis_fis
+from scara_pin.fuzzy.tsk import AndMethod, FuzzyInput, Gaussian, TSKFis, TSKOutput, thesis_fis
 
 if os.environ.get("CI") == "true":
     import fuzzylite as fl  # CI installs the test extra: a missing oracle must fail, not skip

@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from scara_pin import ScaraParameters, load_robot
-from scara_pin.control import FuzzyComputedTorque, FuzzyGains
-from scara_pin.exceptions import ParameterError
-from scara_pin.metrics import BatchMetrics, tracking_metrics
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import ThesisTrajectory
-from scara_pin.tuning import GainBounds, TrackingCost, TuningResult, evaluate_gains, tune_gains
+from scara_pin.control.controllers import FuzzyComputedTorque, FuzzyGains
+from scara_pin.core.exceptions import ParameterError
+from scara_pin.sim.metrics import BatchMetrics, tracking_metrics
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.sweep.tuning import GainBounds, TrackingCost, TuningResult, evaluate_gains, tune_gains
 
 
 def _require(name: str) -> Any:

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from scara_pin import ScaraParameters, URDFError, URDFNotFoundError, check_model, load_robot
-from scara_pin.urdf_io import parse_xml, pinocchio_model, read_urdf
+from scara_pin.model.urdf_io import parse_xml, pinocchio_model, read_urdf
 
 
 def test_missing_file_is_a_file_not_found_error(tmp_path: Path) -> None:

@@ -13,11 +13,11 @@ import pinocchio as pin
 import pytest
 
 from scara_pin import URDF_PATH, load_robot
-from scara_pin.cli import main
-from scara_pin.exceptions import LimitExceededError, URDFError
-from scara_pin.limits import raised_limits
-from scara_pin.model_checks import check_model, example_robot_urdf
-from scara_pin.urdf_io import check_parsers_agree, parse_xml, pinocchio_model, read_urdf, yourdfpy_robot
+from scara_pin.cli.main import main
+from scara_pin.core.exceptions import LimitExceededError, URDFError
+from scara_pin.core.limits import raised_limits
+from scara_pin.model.model_checks import check_model, example_robot_urdf
+from scara_pin.model.urdf_io import check_parsers_agree, parse_xml, pinocchio_model, read_urdf, yourdfpy_robot
 
 SHIPPED = URDF_PATH.read_text()
 

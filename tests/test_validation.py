@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 
 from scara_pin import URDF_PATH, ModelCheckReport, ScaraParameters, check_model, cross_check
-from scara_pin.model_checks import TOLERANCES, example_robot_urdf
-from scara_pin.parameters import GENERIC_PARAMETERS
+from scara_pin.model.model_checks import TOLERANCES, example_robot_urdf
+from scara_pin.thesis.parameters import GENERIC_PARAMETERS
 
 EXAMPLE_ROBOTS = [
     "double_pendulum_description/urdf/double_pendulum.urdf",

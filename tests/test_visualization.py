@@ -24,17 +24,17 @@ import pytest
 import umsgpack
 
 import scara_pin
-from scara_pin import closed_form
-from scara_pin.exceptions import (
+from scara_pin.core.exceptions import (
     ParameterError,
     ResultFileError,
     ResultNotFoundError,
     StateError,
     ViewerError,
 )
-from scara_pin.result import SimulationResult
-from scara_pin.urdf_io import pinocchio_visual_model
-from scara_pin.visualization import (
+from scara_pin.model.urdf_io import pinocchio_visual_model
+from scara_pin.sim.result import SimulationResult
+from scara_pin.thesis import closed_form
+from scara_pin.viz.visualization import (
     ACTUAL_PATH_COLOR,
     DESIRED_PATH_COLOR,
     Viewer,
@@ -55,7 +55,9 @@ def embedded_commands(page: str) -> list[dict[str, Any]]:
 
 
 def test_core_import_does_not_load_meshcat() -> None:
-    code = "import sys, scara_pin; print('meshcat' in sys.modules, 'scara_pin.visualization' in sys.modules)"
+    code = (
+        "import sys, scara_pin; print('meshcat' in sys.modules, 'scara_pin.viz.visualization' in sys.modules)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
 
@@ -271,8 +273,8 @@ def test_missing_meshcat_says_how_to_install() -> None:
     code = (
         "import sys\n"
         "sys.modules['meshcat'] = None  # as if meshcat were not installed\n"
-        "from scara_pin.exceptions import MissingDependencyError\n"
-        "from scara_pin.visualization import Viewer\n"
+        "from scara_pin.core.exceptions import MissingDependencyError\n"
+        "from scara_pin.viz.visualization import Viewer\n"
         "try:\n"
         "    Viewer()\n"
         "except MissingDependencyError as e:\n"
@@ -345,7 +347,7 @@ def test_interrupted_process_leaves_no_server(sig: signal.Signals) -> None:
     code = (
         "import signal, time\n"
         "signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal\n"
-        "from scara_pin.visualization import Viewer\n"
+        "from scara_pin.viz.visualization import Viewer\n"
         "v = Viewer()\n"
         "print(f'server_pid={v.server_pid}', flush=True)\n"
         "time.sleep(60)\n"

@@ -11,14 +11,14 @@ import pinocchio as pin
 import pytest
 
 from scara_pin import load_robot
-from scara_pin.arms import load_arm
-from scara_pin.control import make_controller
-from scara_pin.exceptions import ParameterError, StateError, URDFError
-from scara_pin.result import SimulationResult
-from scara_pin.robot import Arm
-from scara_pin.simulation import simulate
-from scara_pin.trajectory import JointSinusoid
-from scara_pin.visualization import Viewer, export_html, playback_html
+from scara_pin.control.factory import make_controller
+from scara_pin.core.exceptions import ParameterError, StateError, URDFError
+from scara_pin.model.arm import Arm
+from scara_pin.model.arms import load_arm
+from scara_pin.sim.result import SimulationResult
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import JointSinusoid
+from scara_pin.viz.visualization import Viewer, export_html, playback_html
 from test_visualization import embedded_commands
 
 MIB = 2**20
@@ -212,7 +212,7 @@ def test_live_viewer_shows_a_generic_arm(panda: Arm, panda_run: SimulationResult
 
 
 def test_cli_track_of_an_arm_writes_its_html(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from scara_pin.cli import main
+    from scara_pin.cli.main import main
 
     out = tmp_path / "ur5.html"
     args = ["track", "--robot", "ur5", "--duration", "0.5", "--motion", "circle", "--amplitude", "0.05"]

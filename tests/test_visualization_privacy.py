@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from scara_pin import URDF_PATH, load_robot
-from scara_pin.exceptions import LimitExceededError, ParameterError, URDFError
-from scara_pin.result import SimulationResult
-from scara_pin.visualization import export_html, playback_html
+from scara_pin.core.exceptions import LimitExceededError, ParameterError, URDFError
+from scara_pin.sim.result import SimulationResult
+from scara_pin.viz.visualization import export_html, playback_html
 
 STL = b"""solid t
 facet normal 0 0 1

@@ -1,5 +1,5 @@
 """Run the ``scara-pin`` command: ``python -m scara_pin``."""
 
-from .cli import main
+from .cli.main import main
 
 raise SystemExit(main())

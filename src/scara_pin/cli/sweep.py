@@ -1,0 +1,257 @@
+"""The ``scara-pin sweep`` and ``scara-pin tune`` subcommands (registered by :mod:`scara_pin.cli.main`).
+
+Both run in-process by default, on N spawned local processes with ``--workers N``, or on Dask
+with ``--scheduler ADDRESS`` (a running scheduler, e.g. ``tcp://10.0.0.5:8786``) or
+``--scheduler local`` (a :class:`distributed.LocalCluster` of ``--workers`` processes on
+127.0.0.1, started and stopped by the command). Dask is needed only for ``--scheduler``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..core.exceptions import MissingDependencyError, ParameterError
+from ..core.json_output import finite_json
+from ..core.process_guard import end_with_parent, stop_workers
+
+__all__ = ["add_commands"]
+
+_POSITION_UNITS = ("rad", "rad", "m")
+"""Position units of the thesis arm's joints (RRP), the only arm sweeps and tuning run on."""
+
+
+@contextmanager
+def _executor(scheduler: str | None, workers: int | None) -> Iterator[Executor | None]:
+    """In-process (neither option), N spawned processes (--workers), or Dask (--scheduler)."""
+    if workers is not None and workers < 1:
+        raise ParameterError(f"--workers must be >= 1, got {workers}")
+    if scheduler is None:
+        if workers is None:
+            yield None
+        else:
+            with ProcessPoolExecutor(
+                workers,
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=end_with_parent,  # no orphans, whatever kills this process
+                initargs=(os.getpid(),),
+            ) as pool:
+                try:
+                    yield pool
+                except BaseException:
+                    stop_workers(pool)  # an interrupt or error: do not wait for running chunks
+                    raise
+        return
+    try:
+        distributed = importlib.import_module("distributed")
+    except ImportError as e:
+        raise MissingDependencyError("--scheduler needs Dask: pip install 'scara-pin[sweep]'") from e
+    if scheduler == "local":
+        kw = {"threads_per_worker": 1, "processes": True, "host": "127.0.0.1", "dashboard_address": None}
+        n = workers or os.cpu_count() or 1
+        with distributed.LocalCluster(n_workers=n, **kw) as cluster, distributed.Client(cluster) as client:
+            yield client.get_executor()
+        return
+    if workers is not None:
+        raise ParameterError("--workers starts local processes; with --scheduler ADDRESS the cluster's run")
+    try:
+        client = distributed.Client(scheduler, timeout="20s")
+    except (OSError, ValueError) as e:
+        raise ParameterError(
+            f"cannot reach the Dask scheduler {scheduler!r} ({e}); or use --scheduler local"
+        ) from e
+    with client:
+        yield client.get_executor()
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from ..sweep.runner import load_spec, run_sweep
+
+    spec = load_spec(args.spec)
+    if args.out and Path(args.out).suffix not in (".csv", ".parquet"):
+        raise ParameterError(f"--out {args.out}: give a .csv or .parquet file name")
+    store = args.store or (f"{args.out}.store" if args.out else None)
+    start = time.perf_counter()
+    with _executor(args.scheduler, args.workers) as executor:
+        table = run_sweep(spec, executor=executor, progress=not args.no_progress, store=store)
+    if not args.out:
+        sys.stdout.write(table.to_csv())
+        return 0
+    table.save(args.out)
+    print(
+        f"{len(table)} rollouts ({spec.scenario}, {spec.duration:g} s each) in "
+        f"{time.perf_counter() - start:.1f} s; wrote {args.out} (chunks kept in {store})"
+    )
+    print(f"{'metric':<22}{'joint':<7}{'unit':<6}{'median':>11}{'worst':>11}  row")
+    for col, label in (
+        ("max_abs_position_error", "max |e|"),
+        ("steady_max_abs_position_error", "max |e| t ≥ 1 s"),
+    ):
+        for j, unit in enumerate(_POSITION_UNITS, start=1):  # the thesis arm: revolute, revolute, prismatic
+            v = table[f"{col}_{j}"]
+            if np.isnan(v).all():  # an empty window is undefined, not 0
+                print(f"{label:<22}{j:<7}{unit:<6} n/a: no rollout reaches t ≥ 1 s ({spec.duration:g} s)")
+                continue
+            worst = int(np.nanargmax(v))
+            print(
+                f"{label:<22}{j:<7}{unit:<6}{np.nanmedian(v):>11.3e}{v[worst]:>11.3e}  {table['row'][worst]}"
+            )
+    print(f"saturated: {int(table['saturated'].sum())} rows; diverged: {int(table['diverged'].sum())} rows")
+    return 0
+
+
+def _evaluation(ev: Any) -> dict[str, Any]:
+    from ..report.tables import PRISMATIC, REVOLUTE, metrics_json
+
+    units = (REVOLUTE, REVOLUTE, PRISMATIC)  # the thesis arm (RRP), the only one tuned
+    steady = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
+    return {
+        "cost": ev.cost,
+        "costs": ev.costs.tolist(),
+        "steady_max_abs_position_error": steady.tolist(),  # per joint, worst plant
+        "steady_max_abs_position_error_units": list(_POSITION_UNITS),
+        "within_limits": ev.within_limits,
+        "metrics": [metrics_json(m, units) for m in ev.metrics],
+    }
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from ..sweep.tuning import tune_gains
+    from ..thesis.parameters import ScaraParameters
+
+    if min(args.payload) < 0:
+        raise ParameterError(f"--payload {min(args.payload):g}: every payload must be >= 0 kg")
+    if min(args.mass_error) <= -1:
+        raise ParameterError(f"--mass-error {min(args.mass_error):g}: every mass error must be > -1")
+    variants = [(p, e) for p in args.payload for e in args.mass_error]
+    plants = [ScaraParameters().with_payload(p).with_mass_error(e) for p, e in variants]
+    with _executor(args.scheduler, args.workers) as executor:
+        res = tune_gains(
+            args.scenario,
+            plants=plants,
+            budget=args.budget,
+            duration=args.duration,
+            seed=args.seed,
+            popsize=args.popsize,
+            executor=executor,
+        )
+    gains = {f: np.asarray(getattr(res.gains, f)).tolist() for f in ("error", "rate", "output")}
+    if args.json:
+        point = {k: getattr(res, k).tolist() for k in ("omega", "zeta", "error_range")}
+        out = {
+            "scenario": args.scenario,
+            "plants": [{"payload": p, "mass_error": e} for p, e in variants],
+            "duration": args.duration,
+            "rollouts": res.rollouts,
+            "history": res.history.tolist(),
+            "gains": gains,
+            **point,
+            "before": _evaluation(res.before),
+            "after": _evaluation(res.after),
+            "units": {
+                "payload": "kg",
+                "mass_error": "-",
+                "duration": "s",
+                "cost": "-",
+                "omega": "rad/s",
+                "zeta": "-",
+                "error_range": list(_POSITION_UNITS),
+                "gains": "G1-G6 scale errors in the joints' units to the universe [-]; G7-G9 the output",
+            },
+        }
+        print(finite_json(out))
+        return 0
+    on = "; ".join(f"payload {p:g} kg, mass error {e:g}" for p, e in variants)
+    head = f"fuzzy-ct gains tuned on {args.scenario} ({args.duration:g} s), {res.rollouts} rollouts"
+    print(f"{head}; plants: {on}\n")
+    units = ", ".join(_POSITION_UNITS)
+    print(
+        f"{'gains':<10}{'cost [-]':>10}   max|e| t≥1s per joint [{units}]    max|τ|/limit per joint [-]"
+        " (worst plant)"
+    )
+    for label, ev in (("hand-set", res.before), ("tuned", res.after)):
+        ratio = np.max([[j.max_abs_torque / j.effort_limit for j in m.joints] for m in ev.metrics], axis=0)
+        err = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
+        errs = "  ".join(f"{e:.3e}" if np.isfinite(e) else "n/a (< 1 s)" for e in err)
+        print(f"{label:<10}{ev.cost:>10.4g}   {errs:<36}{np.round(ratio, 3).tolist()}")
+    print(
+        f"\nω [rad/s] {np.round(res.omega, 2).tolist()}, ζ {np.round(res.zeta, 3).tolist()}, "
+        f"error range [rad, rad, m] {np.round(res.error_range, 5).tolist()}"
+    )
+    print("\n# for a sweep spec (error = G1, G3, G5; rate = G2, G4, G6; output = G7-G9)\n[gains.tuned]")
+    for f, v in gains.items():
+        print(f"{f} = {json.dumps(v)}")
+    return 0
+
+
+def add_commands(sub: Any) -> None:
+    """Add ``sweep`` and ``tune`` to the ``scara-pin`` subparsers ``sub``."""
+
+    def executors(p: argparse.ArgumentParser) -> None:
+        p.add_argument(
+            "--scheduler", metavar="ADDRESS", help="run on Dask: a scheduler address, or 'local' (loopback)"
+        )
+        p.add_argument(
+            "--workers", type=int, metavar="N", help="N local worker processes (or LocalCluster workers)"
+        )
+
+    swp = sub.add_parser(
+        "sweep",
+        help="run a sweep spec (grid / random sample) and write its tidy table",
+        description="Run every rollout of a sweep spec (TOML: a grid and/or a seeded sample over "
+        "payload [kg], mass error [-], friction, gains G1-G9, scenarios) in chunks of batched "
+        "rollouts, in-process, on local processes or on Dask; finished chunks are kept so a "
+        "killed sweep resumes. Errors in the table are per joint in [rad, rad, m].",
+    )
+    swp.add_argument("spec", metavar="SPEC.toml", help="the sweep spec (see examples/payload_sweep.toml)")
+    executors(swp)
+    swp.add_argument(
+        "--out", metavar="FILE", help="write the table (.csv or .parquet); default: CSV on stdout"
+    )
+    swp.add_argument(
+        "--store", metavar="DIR", help="keep finished chunks to resume (default FILE.store with --out)"
+    )
+    swp.add_argument("--no-progress", action="store_true", help="no progress bar (shown on a TTY only)")
+    swp.set_defaults(func=_sweep)
+
+    tun = sub.add_parser(
+        "tune",
+        help="tune the gains G1-G9 of the thesis loop (differential evolution)",
+        description="Search bandwidth ω [rad/s], damping ζ [-] and error range [rad, rad, m] per "
+        "joint (a one-to-one map onto G1-G9) by seeded differential evolution over the plant "
+        "variants (every --payload × every --mass-error), minimising the error for t ≥ 1 s plus "
+        "an effort penalty; prints hand-set vs tuned and a [gains.tuned] block for sweep specs.",
+    )
+    tun.add_argument(
+        "--scenario", choices=("thesis", "circle", "p2p"), default="thesis", help="desired motion"
+    )
+    tun.add_argument(
+        "--payload", type=float, nargs="+", default=[0.0], metavar="KG", help="plant payload(s) [kg], >= 0"
+    )
+    tun.add_argument(
+        "--mass-error",
+        type=float,
+        nargs="+",
+        default=[0.0],
+        metavar="FRAC",
+        help="link mass error(s) [-]",
+    )
+    tun.add_argument("--budget", type=int, default=2000, metavar="N", help="most rollouts to spend [-]")
+    tun.add_argument("--duration", type=float, default=10.0, metavar="S", help="tuning horizon [s]")
+    tun.add_argument("--popsize", type=int, default=5, help="candidates per generation / 9 [-]")
+    tun.add_argument("--seed", type=int, default=0, help="optimiser seed")
+    executors(tun)
+    tun.add_argument("--json", action="store_true", help="print one JSON object")
+    tun.set_defaults(func=_tune)

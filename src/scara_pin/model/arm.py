@@ -1,0 +1,352 @@
+"""Arms as Pinocchio models, with motor inertia, friction and batched dynamics.
+
+:class:`Arm` is the generic kind (any fixed-base URDF, n joints; loaded by
+:func:`scara_pin.model.arms.load_arm`); :class:`Robot` is the thesis SCARA arm, one arm of that kind
+with the thesis layer (:class:`ScaraParameters`, closed form, cross-checks) on top.
+
+Pinocchio's CRBA / RNEA / ABA include ``model.armature``, set here to N²J (thesis eq.
+A.43); URDF cannot express it. Pinocchio ignores URDF ``<dynamics>`` friction, so friction
+(eq. A.45, corrected) is added to RNEA's torque and subtracted before ABA. The equation of
+motion is thesis eq. (2.51): (D(q) + J) q̈ + C(q, q̇) q̇ + f(q̇) + g(q) = τ.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, cast
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from ..core.arrays import as_joint_array
+from ..core.exceptions import ParameterError, StateError
+from ..core.friction import joint_friction
+
+__all__ = ["WORLD", "Arm", "ThreadChoice", "parallel_dynamics"]
+
+Array = NDArray[np.float64]
+
+WORLD = pin.Convention.WORLD
+"""ABA convention of every single-robot call: ``abaInParallel`` uses it, so one robot and a
+batch give bit-identical accelerations (the default LOCAL convention differs in the last bits)."""
+
+
+WARM_UP = 3
+"""Calls per candidate thread count before the first choice."""
+
+SWITCH_GAIN = 0.8
+"""A thread count replaces the current one when it costs less than this fraction of it."""
+
+
+class ThreadChoice:
+    """Thread count of one ``abaInParallel`` call site, chosen by measuring, not by guessing.
+
+    On a shared machine OpenMP threads that wait for each other at every call lose a scheduler
+    slice whenever another process holds a core (measured on 2 cores: 2 threads take 5× to
+    70× longer than idle beside one CPU-bound process, 1 thread is unaffected). Each candidate
+    count is timed per sample; the fastest is used, and every ``explore`` calls the others are
+    tried once again, so the choice follows the load as it changes.
+
+    Parameters
+    ----------
+    max_threads : int
+        Largest thread count tried (default: the number of CPUs, at most 8).
+    explore : int
+        Calls between two re-measurements of the candidates.
+    """
+
+    def __init__(self, max_threads: int | None = None, explore: int = 256) -> None:
+        top = max(1, min(max_threads or os.cpu_count() or 1, 8))
+        self.candidates = sorted({1, top})
+        self.explore = explore
+        self._cost = dict.fromkeys(self.candidates, 0.0)  # EMA of seconds per sample
+        self._calls = 0
+        self.current = top
+
+    def pick(self) -> int:
+        """Thread count for the next call."""
+        k = self._calls
+        self._calls += 1
+        if k < WARM_UP * len(self.candidates):  # warm-up: each candidate in turn
+            return self.candidates[k % len(self.candidates)]
+        if k % self.explore == 0:
+            others = [c for c in self.candidates if c != self.current]
+            return others[(k // self.explore) % len(others)] if others else self.current
+        return self.current
+
+    def record(self, threads: int, seconds: float, samples: int) -> None:
+        """Record the duration of a call with ``threads`` threads over ``samples`` samples."""
+        per = seconds / max(samples, 1)
+        if self._calls <= WARM_UP * len(self.candidates):  # the fastest warm-up call (the first is cold)
+            old = self._cost[threads]
+            self._cost[threads] = per if old == 0.0 else min(old, per)
+            if self._calls < WARM_UP * len(self.candidates):
+                return
+        else:
+            self._cost[threads] = 0.7 * self._cost[threads] + 0.3 * per
+        measured = {c: s for c, s in self._cost.items() if s > 0.0}
+        best = min(measured, key=measured.__getitem__)
+        # switch only for a clear gain (a busy machine costs 2 threads 5x-70x, noise a few %)
+        if best != self.current and measured[best] < SWITCH_GAIN * measured.get(self.current, np.inf):
+            self.current = best
+
+
+def parallel_dynamics(fn: Any, pool: Any, threads: ThreadChoice, arrays: list[Array], out: Array) -> Array:
+    """Run ``pinocchio.abaInParallel`` / ``rneaInParallel`` on ``(B, n)`` arrays into ``out``.
+
+    The one place that calls Pinocchio's thread pools: a C-ordered ``(B, n)`` array is a
+    column-major ``(n, B)`` matrix, so Eigen reads the transposes in place (no copies), and the
+    thread count comes from ``threads``, which times each call.
+    """
+    n = threads.pick()
+    t0 = time.perf_counter()
+    fn(n, pool, *(np.ascontiguousarray(a).T for a in arrays), out.T)
+    threads.record(n, time.perf_counter() - t0, out.shape[0])
+    return out
+
+
+class Arm:
+    """Pinocchio model and workspace of a fixed-base arm with n one-coordinate joints.
+
+    The generic kind of robot: every dynamics method accepts one state of shape ``(n,)`` or a
+    batch ``(B, n)`` and returns the matching shape. The equation of motion is
+    (M(q) + J) q̈ + C(q, q̇) q̇ + F_v q̇ + F_c sign(q̇) + g(q) = τ (thesis eq. 2.51 for any n),
+    with M, C, g from Pinocchio, the armature J in ``model.armature``, and the friction added to
+    RNEA's torque and subtracted before ABA (Pinocchio ignores URDF ``<dynamics>``). Build one
+    with :func:`scara_pin.model.arms.load_arm` (any URDF or a registered name) or, for the thesis
+    arm, :func:`load_robot`.
+
+    Attributes
+    ----------
+    model : pinocchio.Model
+        Immutable description (armature, gravity); nq = nv = n.
+    data : pinocchio.Data
+        Mutable workspace of ``model``; methods overwrite it.
+    params : frozen dataclass
+        What the arm was built from (hashable: plants with equal ``params`` share one parallel
+        call): :class:`~scara_pin.thesis.parameters.ScaraParameters` for the thesis arm,
+        :class:`~scara_pin.model.arms.ArmParameters` otherwise.
+    urdf_text : str
+        The URDF the model was built from.
+    urdf_path : pathlib.Path or None
+        The file it was read from, or ``None``.
+    joint_names : tuple of str
+        The n joints, in Pinocchio's order.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        params: Any,
+        urdf_text: str,
+        urdf_path: Path | None,
+        friction: tuple[Array, Array],
+        visual_model: Callable[[], Any] | None = None,
+    ) -> None:
+        if model.nq != model.nv:
+            raise ParameterError(
+                f"an Arm needs one coordinate per joint, got nq = {model.nq}, nv = {model.nv}"
+            )
+        self.model = model
+        self.data = model.createData()
+        self.params = params
+        self.urdf_text = urdf_text
+        self.urdf_path = urdf_path
+        self.joint_names: tuple[str, ...] = tuple(model.names[1:])
+        self.threads = max(1, min(os.cpu_count() or 1, 8))
+        self._pool: Any = None
+        self._choice: ThreadChoice | None = None
+        viscous, coulomb = (np.array(x, dtype=np.float64) for x in friction)
+        viscous.setflags(write=False)
+        coulomb.setflags(write=False)
+        self._viscous, self._coulomb = viscous, coulomb
+        self._visual_builder = visual_model
+        self._visual: Any = None
+
+    def __repr__(self) -> str:
+        src = str(self.urdf_path) if self.urdf_path is not None else type(self.params).__name__
+        return f"{type(self).__name__}(nq={self.model.nq}, joints={list(self.joint_names)}, source={src!r})"
+
+    @property
+    def nv(self) -> int:
+        """Number of joints n."""
+        return int(self.model.nv)
+
+    @property
+    def visual_model(self) -> Any:
+        """The visual ``pinocchio.GeometryModel`` (built on first use; meshes found via package dirs)."""
+        if self._visual is None:
+            from .urdf_io import pinocchio_visual_model
+
+            build = self._visual_builder or (lambda: pinocchio_visual_model(self.model, self.urdf_text))
+            self._visual = build()
+        return self._visual
+
+    @property
+    def friction_coefficients(self) -> tuple[Array, Array]:
+        """Arm-side friction coefficients (viscous F_v, dry F_c) per joint; read-only arrays.
+
+        Viscous in [N·m·s/rad] (revolute) or [N·s/m] (prismatic), dry in [N·m] or [N].
+        """
+        return self._viscous, self._coulomb
+
+    @property
+    def effort_limit(self) -> Array:
+        """Joint effort limits in [N·m] (revolute) or [N] (prismatic), from the URDF."""
+        return np.array(self.model.effortLimit, dtype=np.float64)
+
+    @property
+    def velocity_limit(self) -> Array:
+        """Joint speed limits in [rad/s] or [m/s], from the URDF."""
+        return np.array(self.model.velocityLimit, dtype=np.float64)
+
+    @property
+    def position_limits(self) -> tuple[Array, Array]:
+        """Lower and upper joint position limits in [rad] or [m]."""
+        return (
+            np.asarray(self.model.lowerPositionLimit, dtype=np.float64).copy(),
+            np.asarray(self.model.upperPositionLimit, dtype=np.float64).copy(),
+        )
+
+    def _joint_array(self, x: ArrayLike, name: str) -> Array:
+        return as_joint_array(x, name, n=self.nv, max_ndim=2)
+
+    def _each(self, fn: Callable[..., Array], *arrays: ArrayLike, names: tuple[str, ...]) -> Array:
+        checked = [self._joint_array(a, n) for a, n in zip(arrays, names, strict=True)]
+        shapes = {a.shape for a in checked}
+        if len(shapes) != 1:
+            raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in checked]}")
+        if checked[0].ndim == 1:
+            single: Array = fn(*checked)
+            return _finite(single, checked, names)
+        return _finite(np.stack([fn(*row) for row in zip(*checked, strict=True)]), checked, names)
+
+    def mass_matrix(self, q: ArrayLike) -> Array:
+        """Joint-space inertia M(q) + J (CRBA, full symmetric), ``(n, n)`` or ``(B, n, n)``."""
+
+        def one(qi: Array) -> Array:
+            M = pin.crba(self.model, self.data, qi)
+            out: Array = np.triu(M) + np.triu(M, 1).T
+            return out
+
+        return self._each(one, q, names=("q",))
+
+    def bias_forces(self, q: ArrayLike, v: ArrayLike) -> Array:
+        """C(q, q̇) q̇ + g(q) in [N·m] or [N] (Pinocchio ``nonLinearEffects``)."""
+        return self._each(
+            lambda qi, vi: np.array(pin.nonLinearEffects(self.model, self.data, qi, vi)),
+            q,
+            v,
+            names=("q", "v"),
+        )
+
+    def gravity(self, q: ArrayLike, *, check: bool = True) -> Array:
+        """Generalised gravity g(q) in [N·m] or [N] (Pinocchio ``computeGeneralizedGravity``).
+
+        ``check=False`` skips input validation (for trusted float64 arrays in inner loops).
+        """
+        if not check and np.ndim(q) == 1:
+            return np.array(pin.computeGeneralizedGravity(self.model, self.data, q))
+        return self._each(
+            lambda qi: np.array(pin.computeGeneralizedGravity(self.model, self.data, qi)),
+            q,
+            names=("q",),
+        )
+
+    def friction(self, v: ArrayLike, *, check: bool = True) -> Array:
+        """Joint friction F_v q̇ + F_c sign(q̇) in [N·m] or [N] (the thesis arm: eq. A.45, corrected).
+
+        ``check=False`` skips input validation (for trusted float64 arrays in inner loops).
+        """
+        va = self._joint_array(v, "v") if check else cast(Array, v)
+        return joint_friction(va, self._viscous, self._coulomb)
+
+    def _parallel(self, fn: Any, arrays: list[Array]) -> Array:
+        """Batched RNEA/ABA on ``self.threads`` threads (``pin.*InParallel``), else one call."""
+        if arrays[0].ndim == 1:
+            if fn is pin.rneaInParallel:
+                return np.array(pin.rnea(self.model, self.data, *arrays), dtype=np.float64)
+            return np.array(pin.aba(self.model, self.data, *arrays, WORLD), dtype=np.float64)
+        if self._pool is None or self._choice is None or max(self._choice.candidates) != self.threads:
+            self._choice = ThreadChoice(self.threads)
+            self._pool = pin.ModelPool(self.model, self.threads)
+        return parallel_dynamics(
+            fn, self._pool, self._choice, arrays, np.empty((arrays[0].shape[0], self.model.nv))
+        )
+
+    def _checked(self, arrays: tuple[ArrayLike, ...], names: tuple[str, ...]) -> list[Array]:
+        out = [self._joint_array(a, n) for a, n in zip(arrays, names, strict=True)]
+        if len({a.shape for a in out}) != 1:
+            raise StateError(f"{', '.join(names)} must have the same shape, got {[a.shape for a in out]}")
+        return out
+
+    def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike, *, check: bool = True) -> Array:
+        """Torque τ = RNEA(q, q̇, q̈) + f(q̇) producing acceleration ``a`` [rad/s², m/s²].
+
+        Batches run on ``self.threads`` threads with ``pinocchio.rneaInParallel``.
+        ``check=False`` skips input validation (trusted float64 arrays of equal shape).
+        """
+        if not check and isinstance(q, np.ndarray) and q.ndim == 1:  # the 1 kHz loop: no copy
+            va = cast(Array, v)
+            tau: Array = pin.rnea(self.model, self.data, q, va, a) + joint_friction(
+                va, self._viscous, self._coulomb
+            )
+            return tau
+        if not check:
+            arrays = cast(list[Array], [q, v, a])
+            return self._parallel(pin.rneaInParallel, arrays) + self.friction(arrays[1], check=False)
+        arrays = self._checked((q, v, a), ("q", "v", "a"))
+        out = self._parallel(pin.rneaInParallel, arrays) + self.friction(arrays[1], check=False)
+        return _finite(out, arrays, ("q", "v", "a"))
+
+    def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, *, check: bool = True) -> Array:
+        """Acceleration q̈ = ABA(q, q̇, τ - f(q̇)) in [rad/s²] or [m/s²].
+
+        Batches run on ``self.threads`` threads with ``pinocchio.abaInParallel``.
+        ``check=False`` skips input validation (trusted float64 arrays of equal shape).
+        """
+        if not check:
+            qa, va, ta = cast(list[Array], [q, v, tau])
+            return self._parallel(pin.abaInParallel, [qa, va, ta - self.friction(va, check=False)])
+        qa, va, ta = self._checked((q, v, tau), ("q", "v", "tau"))
+        out = self._parallel(pin.abaInParallel, [qa, va, ta - self.friction(va, check=False)])
+        return _finite(out, [qa, va, ta], ("q", "v", "tau"))
+
+    def frame_position(self, q: ArrayLike, frame: str) -> Array:
+        """Position of the origin of ``frame`` (a link or joint of the URDF) in the base frame [m].
+
+        Raises
+        ------
+        ParameterError
+            If the model has no frame of that name.
+        """
+        if not (isinstance(frame, str) and self.model.existFrame(frame)):
+            raise ParameterError(f"no frame {frame!r} in this arm; its links: {_link_names(self.model)}")
+        fid = self.model.getFrameId(frame)
+
+        def one(qi: Array) -> Array:
+            pin.framesForwardKinematics(self.model, self.data, qi)
+            return np.array(self.data.oMf[fid].translation)
+
+        return self._each(one, q, names=("q",))
+
+
+def _link_names(model: Any) -> list[str]:
+    return [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+
+
+def _finite(out: Array, inputs: list[Array], names: tuple[str, ...]) -> Array:
+    """Return ``out``, or raise StateError if finite inputs gave non-finite dynamics (overflow)."""
+    if np.all(np.isfinite(out)):
+        return out
+    largest = ", ".join(
+        f"max |{n}| = {float(np.abs(a).max()):.3g}" for n, a in zip(names, inputs, strict=True)
+    )
+    raise StateError(
+        f"the dynamics overflow for this state ({largest}): the result is not finite. Give "
+        "physically meaningful values (speeds within a few times the joint speed limits)"
+    )

@@ -1,0 +1,238 @@
+"""Terminal tables and JSON objects of tracking runs and model checks, every number with its unit.
+
+Units come from the robot's joint types (a revolute joint moves in [rad], takes [N·m]; a
+prismatic one in [m], takes [N]), never from joint positions in a list. No value is a
+maximum over joints of different units: each joint has its row.
+
+The thesis (ch. 4) reports its TSK controller's maximum tracking error as 0.012 and its
+references' as 0.1 and 0.2, **without a unit**. These tables compare each joint with that
+number read in the joint's own unit ([rad] for joints 1-2, [m] for joint 3): a reading, an
+assumption of this package, said so in every comparison table.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from ..core.exceptions import ParameterError
+from ..sim.metrics import REFERENCE_ERRORS, TrackingMetrics
+
+if TYPE_CHECKING:
+    from ..model.arm import Arm
+    from ..model.model_checks import ModelCheckReport
+    from ..thesis.validation import CrossCheckReport
+
+__all__ = [
+    "PRISMATIC",
+    "REVOLUTE",
+    "THESIS_UNIT_NOTE",
+    "JointUnits",
+    "comparison_table",
+    "cross_check_table",
+    "cross_check_units",
+    "joint_units",
+    "metric_table",
+    "metrics_json",
+    "model_check_table",
+]
+
+THESIS_UNIT_NOTE = (
+    "the thesis states no unit for 0.012, 0.1, 0.2: each joint is compared in its own unit "
+    "(rad for revolute, m for prismatic joints), an assumed reading"
+)
+"""The caveat printed under every comparison with the published errors."""
+
+_THESIS_ERROR = REFERENCE_ERRORS["thesis TSK (ch. 4)"][0]
+
+
+@dataclass(frozen=True)
+class JointUnits:
+    """SI units of one joint's position, velocity and effort (e.g. ``rad``, ``rad/s``, ``N·m``)."""
+
+    position: str
+    velocity: str
+    effort: str
+
+    def to_dict(self) -> dict[str, str]:
+        """``{"position": ..., "velocity": ..., "effort": ...}``."""
+        return {"position": self.position, "velocity": self.velocity, "effort": self.effort}
+
+
+REVOLUTE = JointUnits("rad", "rad/s", "N·m")
+"""Units of a revolute joint."""
+
+PRISMATIC = JointUnits("m", "m/s", "N")
+"""Units of a prismatic joint."""
+
+
+def joint_units(robot: Arm) -> tuple[JointUnits, ...]:
+    """Units of each joint of ``robot``, from the Pinocchio joint types.
+
+    Revolute joints (``JointModelR*``, ``RevoluteUnaligned``, unbounded ``RUB*``) give
+    [rad, rad/s, N·m], prismatic ones (``JointModelP*``, ``PrismaticUnaligned``) [m, m/s, N].
+
+    Raises
+    ------
+    ParameterError
+        For a joint that is neither (spherical, free-flyer, ...): its unit is not one number.
+    """
+    out = []
+    for name, joint in zip(robot.joint_names, list(robot.model.joints)[1:], strict=True):
+        kind = joint.shortname().removeprefix("JointModel")
+        if kind.startswith(("R", "Revolute")) and joint.nv == 1:
+            out.append(REVOLUTE)
+        elif kind.startswith(("P", "Prismatic")) and joint.nv == 1:
+            out.append(PRISMATIC)
+        else:
+            raise ParameterError(
+                f"joint {name!r} is a {kind} joint: tables need revolute or prismatic joints"
+            )
+    return tuple(out)
+
+
+def _check(m: TrackingMetrics, units: Sequence[JointUnits]) -> None:
+    if len(units) != len(m.joints):
+        raise ParameterError(f"need one JointUnits per joint ({len(m.joints)}), got {len(units)}")
+
+
+def metric_table(m: TrackingMetrics, units: Sequence[JointUnits]) -> str:
+    """Per-joint table of one run, each joint's values in its own units.
+
+    Columns: max |e| and RMS e over the run and max |e| for t ≥ ``m.steady_from`` in the
+    position unit, max |ė| in the velocity unit, max |τ| and the effort limit in the effort unit.
+    """
+    _check(m, units)
+    ss = f"t≥{m.steady_from:g}s"
+    head = (
+        f"{'joint':<8}{'max|e|':>11}{'rms e':>11}{f'max|e| {ss}':>14}  {'unit':<5}"
+        f"{'max|ė|':>11}  {'unit':<6}{'max|τ|':>9}{'limit':>8}  unit"
+    )
+    rows = [head]
+    for j, u in zip(m.joints, units, strict=True):
+        rows.append(
+            f"{j.name:<8}{j.max_abs_position_error:>11.3e}{j.rms_position_error:>11.3e}"
+            f"{j.steady_max_abs_position_error:>14.3e}  {u.position:<5}"
+            f"{j.max_abs_velocity_error:>11.3e}  {u.velocity:<6}"
+            f"{j.max_abs_torque:>9.3g}{j.effort_limit:>8.3g}  {u.effort}"
+        )
+    return "\n".join(rows)
+
+
+def comparison_table(runs: Sequence[TrackingMetrics], units: Sequence[JointUnits]) -> str:
+    """Tabulate runs side by side, per joint, beside the published errors of the thesis and its references.
+
+    One row per run and joint (never a maximum across joints of different units; runs of
+    several scenarios are labelled with theirs) with a
+    ``≤ 0.012`` verdict against the thesis; the published rows carry no unit because the
+    thesis gives none (:data:`THESIS_UNIT_NOTE` is printed under the table).
+    """
+    if not runs:
+        raise ParameterError("comparison_table needs at least one run")
+    for m in runs:
+        _check(m, units)
+    ss = f"t≥{runs[0].steady_from:g}s"
+    rows = [
+        f"{'controller / source':<46}{'joint':<8}{'max|e|':>11}{f'max|e| {ss}':>14}  {'unit':<9}"
+        f"{'max|ė|':>11}  {'unit':<9}  ≤ {_THESIS_ERROR:g}?"
+    ]
+    several = len({m.scenario for m in runs}) > 1
+    for m in runs:
+        label = f"{m.controller}{f' on {m.scenario}' if several else ''} (this run)"
+        for j, u in zip(m.joints, units, strict=True):
+            verdict = "yes" if j.max_abs_position_error <= _THESIS_ERROR else "no"
+            rows.append(
+                f"{label:<46}{j.name:<8}{j.max_abs_position_error:>11.3e}"
+                f"{j.steady_max_abs_position_error:>14.3e}  {u.position:<9}"
+                f"{j.max_abs_velocity_error:>11.3e}  {u.velocity:<9}  {verdict}"
+            )
+    for name, (pos, vel) in REFERENCE_ERRORS.items():
+        rows.append(
+            f"{name + ' (published)':<46}{'all':<8}{pos:>11.3g}{'-':>14}  {'unstated':<9}"
+            f"{(f'{vel:.3g}' if vel else '-'):>11}  {'unstated' if vel else '':<9}".rstrip()
+        )
+    rows.append(f"unit: {THESIS_UNIT_NOTE}")
+    return "\n".join(rows)
+
+
+def metrics_json(m: TrackingMetrics, units: Sequence[JointUnits]) -> dict[str, Any]:
+    """``m.to_dict()`` with units: each joint object gets ``units`` and the thesis comparison.
+
+    Every number carries a unit: per joint ``units`` (position, velocity, effort) and
+    ``thesis_comparison`` (the published 0.012, its unit ``null`` as in the thesis, the reading
+    used, and whether the joint's max |e| is within it); at the top level ``steady_from_unit``
+    and ``steady_max_abs_position_error_units``, one per joint.
+    """
+    _check(m, units)
+    out = m.to_dict()
+    for joint, metrics, u in zip(out["joints"], m.joints, units, strict=True):
+        joint["units"] = u.to_dict()
+        joint["thesis_comparison"] = {
+            "published_max_abs_position_error": _THESIS_ERROR,
+            "published_unit": None,
+            "read_as": u.position,
+            "within": metrics.max_abs_position_error <= _THESIS_ERROR,
+        }
+    out["steady_from_unit"] = "s"
+    out["steady_max_abs_position_error_units"] = [u.position for u in units]
+    out["thesis_unit_note"] = THESIS_UNIT_NOTE
+    return out
+
+
+_CROSS_CHECK_UNITS = {
+    "link_transforms": "- (rotation), m (translation)",
+    "frame_transforms": "- (rotation), m (translation)",
+    "forward_kinematics": "- (rotation), m (translation)",
+    "end_effector_position": "m",
+    "end_effector_rotation": "-",
+    "link_mass_matrix": "kg·m², kg·m, kg",
+    "mass_matrix": "kg·m², kg·m, kg",
+    "coriolis_centrifugal": "N·m, N",
+    "gravity": "N·m, N",
+    "inverse_kinematics": "rad, m",
+    "yourdfpy_fk": "- (rotation), m (translation)",
+}
+"""Units of the entries of each cross-checked quantity (revolute entries first)."""
+
+
+def cross_check_units() -> dict[str, str]:
+    """Units of the entries of each quantity of :func:`~scara_pin.thesis.validation.cross_check`."""
+    return dict(_CROSS_CHECK_UNITS)
+
+
+def cross_check_table(report: CrossCheckReport) -> str:
+    """Tabulate the closed form (corrected | printed) vs Pinocchio: max abs errors with units.
+
+    Deviating entries are 1-based, as the thesis and ``docs/errata.md`` number them
+    (``(1, 2)`` is D12); the JSON report keeps Python's 0-based indices.
+    """
+    lines = [
+        f"{'quantity':<24}{'corrected':>12}{'printed':>12}  {'unit':<31}deviating entries (printed, 1-based)"
+    ]
+    for name, err in report.corrected.items():
+        pr = report.printed.get(name)
+        dev = ", ".join(
+            "(" + ", ".join(str(i + 1) for i in entry) + ")"
+            for entry in report.printed_deviations.get(name, [])
+        )
+        unit = _CROSS_CHECK_UNITS.get(name, "SI")
+        lines.append(f"{name:<24}{err:>12.3e}{(f'{pr:.3e}' if pr is not None else '-'):>12}  {unit:<31}{dev}")
+    lines.append(
+        f"tolerance {report.tolerance:.1e} (SI unit per entry); {report.samples} states, seed {report.seed}"
+    )
+    lines += [f"UNEXPLAINED: {u}" for u in report.unexplained]
+    lines.append("PASSED" if report.passed else "FAILED")
+    return "\n".join(lines)
+
+
+def model_check_table(physics: ModelCheckReport) -> str:
+    """Tabulate the generic physics checks: relative errors [-] vs tolerances, then the eigenvalue ratio."""
+    from ..model.model_checks import TOLERANCES
+
+    lines = [f"{'check (relative error [-])':<30}{'error':>12}{'tolerance':>12}"]
+    for name, tol in TOLERANCES.items():
+        lines.append(f"  {name:<28}{physics.errors[name]:>12.3e}{tol:>12.1e}")
+    ratio = physics.errors["mass_matrix_min_eigenvalue"]
+    lines.append(f"{'min / max eigenvalue of M [-]':<30}{ratio:>12.3e}{'> 0':>12}")
+    return "\n".join(lines)

@@ -1,0 +1,195 @@
+"""A reference for the stepping engine: tight adaptive integration under the same zero-order hold.
+
+:func:`simulate_reference` integrates the same plant (:class:`~scara_pin.sim.plant.Plant`: Pinocchio
+ABA, set-valued dry friction) between the same control samples with SciPy's ``solve_ivp``
+(DOP853, ``rtol`` 1e-10 by default) and locates every friction event with ``solve_ivp``'s own
+event detection: a slipping joint's velocity reaching zero, and a stuck joint's holding force
+reaching its dry-friction level F_c. It is slow (one ``solve_ivp`` call per control period and
+event) and serves to check that the engine's metrics are converged
+(``scripts/convergence.py``, ``tests/test_convergence.py``). Needs SciPy
+(``pip install 'scara-pin[tune]'``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..control.controllers import Controller
+from ..core.exceptions import MissingDependencyError
+from ..thesis.robot import Robot
+from .batch import initial_state, run_metadata
+from .metrics import STEADY_FROM, MetricAccumulator, TrackingMetrics
+from .plant import Plant
+from .result import SimulationResult
+from .stepping import LoopOutput, control_samples
+from .trajectory import Trajectory
+
+__all__ = ["CONVERGED_ABS", "CONVERGED_REL", "MetricAgreement", "agreement", "simulate_reference"]
+
+Array = NDArray[np.float64]
+Mask = NDArray[np.bool_]
+
+
+def simulate_reference(
+    robot: Robot,
+    controller: Controller,
+    trajectory: Trajectory,
+    duration: float,
+    *,
+    q0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    steady_from: float = STEADY_FROM,
+) -> SimulationResult:
+    """Run one closed loop with a tight adaptive integrator between the control samples.
+
+    Parameters
+    ----------
+    robot, controller, trajectory, duration, q0, v0
+        As for :func:`~scara_pin.sim.simulation.simulate` (no sensor noise, and no end stops:
+        compare runs that stay inside the joints' stroke).
+    rtol, atol : float
+        Tolerances of ``solve_ivp`` (DOP853).
+    steady_from : float
+        Start of the steady metrics window in [s] (recorded in the metadata).
+
+    Returns
+    -------
+    SimulationResult
+        Samples at the control instants, like :func:`~scara_pin.sim.simulation.simulate`.
+    """
+    try:
+        from scipy.integrate import solve_ivp  # type: ignore[import-untyped]
+    except ImportError as e:
+        raise MissingDependencyError("simulate_reference needs SciPy: pip install 'scara-pin[tune]'") from e
+    T = controller.period
+    K, _ = control_samples(duration, T, T)
+    t = np.arange(K + 1, dtype=np.float64) * T
+    q_d, v_d, a_d = trajectory(t)
+    plant = Plant([robot])
+    q, v = initial_state(q0, v0, 1, q_d[0])
+    n = q.shape[1]
+    stuck = v == 0.0
+    d = np.where(stuck, 0.0, np.sign(v))
+    limit = plant.effort_limit[0]
+    Q, V, TAU, U = (np.empty((K + 1, n)) for _ in range(4))
+    controller.reset(None)
+    events = 0
+    for k in range(K + 1):
+        tau_cmd, u = controller.compute(q[0], v[0], q_d[k], v_d[k], a_d[k])
+        tau = np.clip(tau_cmd, -limit, limit)[None]
+        Q[k], V[k], TAU[k], U[k] = q[0], v[0], tau[0], u
+        if k == K:
+            break
+        t0, t1 = t[k], t[k + 1]
+        while t1 - t0 > 1e-12 * T:
+            tau_dry = plant.settle(q, v, tau, d, stuck)[1]
+
+            def rhs(_t: float, x: Array, st: Mask = stuck, tau_dry: Array = tau_dry) -> Array:
+                a = plant.acceleration(x[None, :n], x[None, n:], tau_dry, st)[0][0]
+                return np.concatenate((x[n:], a))
+
+            fns: list[Any] = []
+            kinds: list[tuple[str, int]] = []
+            for j in range(n):
+                if stuck[0, j]:
+
+                    def excess(
+                        _t: float, x: Array, j: int = j, st: Mask = stuck, tau_dry: Array = tau_dry
+                    ) -> float:
+                        hold = plant.acceleration(x[None, :n], x[None, n:], tau_dry, st)[1]
+                        assert hold is not None
+                        return float(abs(hold[0, j]) - plant.coulomb[0, j])
+
+                    excess.terminal, excess.direction = True, 1.0  # type: ignore[attr-defined]
+                    fns.append(excess)
+                    kinds.append(("release", j))
+                else:
+
+                    def speed(_t: float, x: Array, j: int = j) -> float:
+                        return float(x[n + j])
+
+                    speed.terminal, speed.direction = True, -float(d[0, j])  # type: ignore[attr-defined]
+                    fns.append(speed)
+                    kinds.append(("stop", j))
+            x0 = np.concatenate((q[0], v[0]))
+            sol = solve_ivp(rhs, (t0, t1), x0, method="DOP853", rtol=rtol, atol=atol, events=fns)
+            x = sol.y[:, -1]
+            q[0], v[0] = x[:n], x[n:]
+            t0 = float(sol.t[-1])
+            if sol.status == 1:
+                events += 1
+                which = next(i for i, te in enumerate(sol.t_events) if te.size)
+                kind, j = kinds[which]
+                if kind == "stop":
+                    v[0, j], d[0, j], stuck[0, j] = 0.0, 0.0, True
+                else:
+                    hold = plant.acceleration(q, v, plant.dry_adjusted(tau, d), stuck)[1]
+                    assert hold is not None
+                    stuck[0, j], d[0, j] = False, 1.0 if hold[0, j] > 0 else -1.0
+    acc = MetricAccumulator(1, n, steady_from)
+    out = LoopOutput(
+        t=t,
+        q=None,
+        v=None,
+        tau=None,
+        u=None,
+        kept=np.arange(K + 1),
+        metrics=acc,
+        diverged=np.zeros(1, dtype=bool),
+        stats={"friction_events": events},
+    )
+    meta = run_metadata(
+        [robot],
+        controller,
+        trajectory,
+        out,
+        dt=None,
+        duration=duration,
+        integrator=f"solve_ivp DOP853 rtol={rtol:g} atol={atol:g}",
+        seed=None,
+        steady_from=steady_from,
+        noise_std=None,
+    )[0]
+    return SimulationResult(t, Q, V, q_d, v_d, TAU, U, joint_names=robot.joint_names, metadata=meta)
+
+
+CONVERGED_REL = 0.02
+"""Relative agreement with the reference that counts as converged (2 %)."""
+
+CONVERGED_ABS = 1e-7
+"""Absolute agreement that counts as converged where the metric itself is tiny, in [rad] or [m]."""
+
+
+@dataclass(frozen=True)
+class MetricAgreement:
+    """One metric of one joint: the engine's value, the reference's, and whether they agree."""
+
+    joint: str
+    metric: str
+    value: float
+    reference: float
+
+    @property
+    def deviation(self) -> float:
+        """Absolute difference of the value and the reference, in the metric's unit ([rad] or [m])."""
+        return abs(self.value - self.reference)
+
+    @property
+    def converged(self) -> bool:
+        """Within :data:`CONVERGED_REL` of the reference, or :data:`CONVERGED_ABS` absolute."""
+        return self.deviation <= max(CONVERGED_REL * abs(self.reference), CONVERGED_ABS)
+
+
+def agreement(run: TrackingMetrics, reference: TrackingMetrics) -> list[MetricAgreement]:
+    """Compare max |e| and steady max |e| per joint of a run with the reference run's."""
+    out = []
+    for a, b in zip(run.joints, reference.joints, strict=True):
+        for metric in ("max_abs_position_error", "steady_max_abs_position_error"):
+            out.append(MetricAgreement(a.name, metric, getattr(a, metric), getattr(b, metric)))
+    return out

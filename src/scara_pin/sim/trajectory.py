@@ -1,0 +1,441 @@
+"""Desired joint trajectories with analytic q_d, q̇_d, q̈_d, vectorised in time.
+
+Every trajectory is a frozen dataclass called as ``traj(t)`` with ``t`` a float or an array of
+shape ``(N,)``; it returns ``(q_d, v_d, a_d)``, each ``(n,)`` or ``(N, n)`` (time-major) for
+an arm of n joints (n = 3 for the thesis arm, in [rad, rad, m]), and their first and second
+time derivatives.
+
+- :class:`ThesisTrajectory` — the kind of motion of thesis §1.5 / Fig. 4.4-4.15: sinusoids for
+  the two revolute joints, a ramp for the prismatic joint. The thesis gives no amplitude,
+  frequency or slope; the defaults (q1d = q2d = 0.5 sin t rad, q3d = 0.02 t m) are
+  assumptions (:data:`scara_pin.report.assumptions.REGISTRY`, ``scenario.*``);
+- :class:`CircleTrajectory` — a Cartesian circle of the end effector through the closed-form
+  IK (as in the thesis's ref. [1]);
+- :class:`QuinticTrajectory` — a rest-to-rest quintic point-to-point move (any n);
+- :class:`JointSinusoid` — q_i = c_i + A_i sin(ω_i t) for any n (a generic arm's default);
+- :class:`ArmCircle` — a Cartesian circle of any arm's frame through Pinocchio closed-loop
+  differential IK (CLIK).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..core.exceptions import ParameterError, StateError
+from ..core.limits import check_steps
+from ..model.arm import Arm
+from ..thesis import closed_form as cf
+from ..thesis.parameters import ScaraParameters
+
+__all__ = [
+    "ArmCircle",
+    "CircleTrajectory",
+    "JointSinusoid",
+    "QuinticTrajectory",
+    "ThesisTrajectory",
+    "Trajectory",
+    "scenario",
+]
+
+Array = NDArray[np.float64]
+Triple = tuple[float, float, float]
+
+
+def _times(t: ArrayLike) -> Array:
+    ta = np.asarray(t, dtype=np.float64)
+    if ta.ndim > 1 or not np.all(np.isfinite(ta)):
+        raise StateError(f"t must be a finite scalar or 1-D array of times in [s], got shape {ta.shape}")
+    return ta
+
+
+class Trajectory(ABC):
+    """A desired joint trajectory; ``traj(t)`` returns ``(q_d, v_d, a_d)``."""
+
+    name: str = "trajectory"
+
+    @abstractmethod
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description (kind and parameters) for result metadata."""
+        return {"kind": type(self).__name__, **asdict(self)}  # type: ignore[call-overload]
+
+
+@dataclass(frozen=True)
+class ThesisTrajectory(Trajectory):
+    """The thesis's kind of motion (§1.5, Fig. 4.4-4.15): q_i = A_i sin(ω_i t) + b_i t + c_i.
+
+    The thesis says only "sinusoidal for the two revolute joints, and linear function for the
+    prismatic joint" (§1.5), the same sinusoid on joints 1 and 2 (Fig. 4.6). Every default
+    below is an assumption (``scenario.*`` in :data:`scara_pin.report.assumptions.REGISTRY`).
+
+    Parameters
+    ----------
+    amplitude : tuple of 3 float
+        Sinusoid amplitudes A_i in [rad, rad, m]; assumed default (0.5, 0.5, 0).
+    omega : tuple of 3 float
+        Angular frequencies ω_i in [rad/s]; assumed default 1 rad/s.
+    rate : tuple of 3 float
+        Ramp slopes b_i in [rad/s, rad/s, m/s]; assumed default (0, 0, 0.02): q3d = 0.02 t m.
+    offset : tuple of 3 float
+        Constants c_i in [rad, rad, m]; assumed default 0, so q_d(0) = 0.
+    """
+
+    amplitude: Triple = (0.5, 0.5, 0.0)
+    omega: Triple = (1.0, 1.0, 1.0)
+    rate: Triple = (0.0, 0.0, 0.02)
+    offset: Triple = (0.0, 0.0, 0.0)
+    name: str = field(default="thesis", init=False)
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+        ta = _times(t)[..., None]
+        A, w, b, c = (np.asarray(x) for x in (self.amplitude, self.omega, self.rate, self.offset))
+        s, co = np.sin(w * ta), np.cos(w * ta)
+        return A * s + b * ta + c, A * w * co + b + 0.0 * ta, -A * w**2 * s
+
+
+@dataclass(frozen=True)
+class QuinticTrajectory(Trajectory):
+    """Rest-to-rest move q_d = q0 + (q1 - q0) s(τ), s = 10τ³ - 15τ⁴ + 6τ⁵, τ = t / T.
+
+    Holds ``start`` before t = 0 and ``goal`` after t = ``move_time``.
+
+    Parameters
+    ----------
+    start, goal : tuple of n float
+        Joint positions in [rad] or [m] (the defaults are for the thesis arm, [rad, rad, m]).
+    move_time : float
+        Duration T of the move in [s].
+    """
+
+    start: tuple[float, ...] = (0.0, 0.0, 0.0)
+    goal: tuple[float, ...] = (1.2, -0.9, 0.15)
+    move_time: float = 2.0
+    name: str = field(default="p2p", init=False)
+
+    def __post_init__(self) -> None:
+        if not self.move_time > 0.0:
+            raise ParameterError(f"move_time must be > 0 s, got {self.move_time!r}")
+        _joint_tuples(self, "start", "goal")
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+        T = self.move_time
+        tau = np.clip(_times(t) / T, 0.0, 1.0)[..., None]
+        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+        ds = 30 * tau**2 * (1 - tau) ** 2 / T
+        dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T**2
+        q0, dq = np.asarray(self.start), np.asarray(self.goal) - np.asarray(self.start)
+        return q0 + dq * s, dq * ds, dq * dds
+
+
+def _joint_tuples(traj: Trajectory, *names: str) -> None:
+    """Store the fields ``names`` of a frozen trajectory as float tuples of one common length n >= 1."""
+    sizes = set()
+    for name in names:
+        try:
+            value = tuple(float(x) for x in getattr(traj, name))
+        except (TypeError, ValueError) as e:
+            raise ParameterError(f"{name} must be a sequence of numbers, one per joint: {e}") from e
+        if not all(np.isfinite(value)):
+            raise ParameterError(f"{name} must be finite, got {value}")
+        object.__setattr__(traj, name, value)
+        sizes.add(len(value))
+    if len(sizes) != 1 or 0 in sizes:
+        raise ParameterError(
+            f"{', '.join(names)} must have one value per joint, all the same length, got "
+            f"{[len(getattr(traj, n)) for n in names]}"
+        )
+
+
+@dataclass(frozen=True)
+class JointSinusoid(Trajectory):
+    """Joint-space sinusoids for an arm of n joints: q_i = c_i + A_i sin(ω_i t).
+
+    Parameters
+    ----------
+    center : tuple of n float
+        Centre c_i in [rad] or [m], e.g. :attr:`scara_pin.model.arms.ArmParameters.home`.
+    amplitude : tuple of n float
+        Amplitude A_i in [rad] or [m].
+    omega : tuple of n float
+        Angular frequency ω_i in [rad/s].
+    """
+
+    center: tuple[float, ...]
+    amplitude: tuple[float, ...]
+    omega: tuple[float, ...]
+    name: str = field(default="sinusoid", init=False)
+
+    def __post_init__(self) -> None:
+        _joint_tuples(self, "center", "amplitude", "omega")
+
+    @classmethod
+    def around(cls, center: ArrayLike, amplitude: float = 0.2, omega: float = 1.0) -> JointSinusoid:
+        """Return sinusoids of one amplitude [rad or m] and frequency [rad/s] around ``center``."""
+        c = tuple(float(x) for x in np.atleast_1d(np.asarray(center, dtype=np.float64)))
+        return cls(center=c, amplitude=(float(amplitude),) * len(c), omega=(float(omega),) * len(c))
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+        ta = _times(t)[..., None]
+        c, A, w = (np.asarray(x) for x in (self.center, self.amplitude, self.omega))
+        s = np.sin(w * ta)
+        return c + A * s, A * w * np.cos(w * ta), -A * w**2 * s
+
+
+@dataclass(frozen=True)
+class CircleTrajectory(Trajectory):
+    """End-effector circle in a horizontal plane, mapped to joints by the closed-form IK.
+
+    x = c_x + r cos(ω t), y = c_y + r sin(ω t), z = c_z. Joint velocities and accelerations
+    are exact: q̇ = J⁻¹ ẋ and q̈ = J⁻¹ (ẍ - J̇ q̇) with the planar Jacobian J of (A.5).
+
+    Parameters
+    ----------
+    params : ScaraParameters
+        Arm whose IK is used.
+    center : tuple of 3 float
+        Circle centre in [m], base frame.
+    radius : float
+        Radius r in [m].
+    omega : float
+        Angular rate ω in [rad/s].
+    elbow : {"positive", "negative"}
+        Which IK branch (sign of θ2) to follow.
+    """
+
+    params: ScaraParameters = field(default_factory=ScaraParameters)
+    center: Triple = (0.55, 0.0, 0.35)
+    radius: float = 0.15
+    omega: float = 1.0
+    elbow: Literal["positive", "negative"] = "positive"
+    name: str = field(default="circle", init=False)
+
+    def __post_init__(self) -> None:
+        if not self.radius > 0.0:
+            raise ParameterError(f"radius must be > 0 m, got {self.radius!r}")
+        if self.elbow not in ("positive", "negative"):
+            raise ParameterError(f"elbow must be 'positive' or 'negative', got {self.elbow!r}")
+        cf.inverse_kinematics(
+            self._path(np.linspace(0.0, 2 * np.pi / abs(self.omega or 1.0), 73))[0], self.params
+        )
+
+    def _path(self, t: Array) -> tuple[Array, Array, Array]:
+        ta = t[..., None]
+        c, s = np.cos(self.omega * ta), np.sin(self.omega * ta)
+        z0 = np.zeros_like(ta)
+        r, w = self.radius, self.omega
+        x = np.concatenate([self.center[0] + r * c, self.center[1] + r * s, self.center[2] + z0], axis=-1)
+        dx = np.concatenate([-r * w * s, r * w * c, z0], axis=-1)
+        ddx = np.concatenate([-r * w**2 * c, -r * w**2 * s, z0], axis=-1)
+        return x, dx, ddx
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s]."""
+        x, dx, ddx = self._path(_times(t))
+        sol = cf.inverse_kinematics(x, self.params)
+        q = sol.positive if self.elbow == "positive" else sol.negative
+        l1, l2 = self.params.l1, self.params.l2
+        t1, t12 = q[..., 0], q[..., 0] + q[..., 1]
+        j11, j12 = -l1 * np.sin(t1) - l2 * np.sin(t12), -l2 * np.sin(t12)
+        j21, j22 = l1 * np.cos(t1) + l2 * np.cos(t12), l2 * np.cos(t12)
+        det = j11 * j22 - j12 * j21  # = l1 l2 sin θ2
+        if np.any(np.abs(det) < 1e-9):
+            raise ParameterError("the circle passes through a singular arm configuration (θ2 = 0 or π)")
+
+        def solve(bx: Array, by: Array) -> tuple[Array, Array]:
+            return (j22 * bx - j12 * by) / det, (-j21 * bx + j11 * by) / det
+
+        w1, w2 = solve(dx[..., 0], dx[..., 1])
+        w12 = w1 + w2
+        # J̇ q̇ for the planar two-link arm
+        jdx = -l1 * np.cos(t1) * w1**2 - l2 * np.cos(t12) * w12**2
+        jdy = -l1 * np.sin(t1) * w1**2 - l2 * np.sin(t12) * w12**2
+        a1, a2 = solve(ddx[..., 0] - jdx, ddx[..., 1] - jdy)
+        v = np.stack([w1, w2, dx[..., 2]], axis=-1)
+        a = np.stack([a1, a2, ddx[..., 2]], axis=-1)
+        return q, v, a
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description (parameters by value)."""
+        d = asdict(self)
+        return {"kind": type(self).__name__, **d}
+
+
+def scenario(name: str, params: ScaraParameters | None = None) -> Trajectory:
+    """Return the named scenario: ``"thesis"``, ``"circle"`` or ``"p2p"``.
+
+    ``"thesis"`` is :class:`ThesisTrajectory` with its assumed defaults (the thesis gives the
+    shape of the motion, not its values).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown name.
+    """
+    if name == "thesis":
+        return ThesisTrajectory()
+    if name == "circle":
+        return CircleTrajectory(params=params or ScaraParameters())
+    if name == "p2p":
+        return QuinticTrajectory()
+    raise ParameterError(f"unknown scenario {name!r}; choose thesis, circle or p2p")
+
+
+@dataclass(frozen=True, eq=False)
+class ArmCircle(Trajectory):
+    """A horizontal circle of an arm's frame, mapped to joints by closed-loop differential IK.
+
+    The frame starts at its position x0 at the home configuration and runs the circle
+    x_d(t) = x0 + r (cos ωt - 1, sin ωt, 0) (centre x0 - r e_x, in the base frame). The joint
+    motion integrates the CLIK law (Pinocchio's frame Jacobian J, position rows, in the
+    base-aligned frame)
+
+        q̇ = J⁺ (ẋ_d + K (x_d - x(q))) + (I - J⁺ J) K_0 (q_home - q),
+
+    with the damped pseudo-inverse J⁺ = Jᵀ (J Jᵀ + λ I)⁻¹ and the null-space term pulling a
+    redundant arm towards its home posture, by RK4 at ``step``; q̇_d is the law itself at the
+    stored states and q̈_d its central difference. ``traj(t)`` interpolates (cubic Hermite for
+    q_d, linear for q̇_d and q̈_d); the simulation samples fall on the stored grid. Pinocchio's
+    CLIK, not ``pin-pink``: the circle needs no inequality constraints, so a QP solver (pink's
+    qpsolvers back end) would add a dependency and nothing else.
+
+    Parameters
+    ----------
+    arm : Arm
+        The arm (its model is read, not changed).
+    frame : str
+        A link or joint frame of the arm, e.g. ``"panda_hand"`` or ``"tool0"``.
+    radius : float
+        Radius r in [m].
+    omega : float
+        Angular rate ω in [rad/s].
+    duration : float
+        Time span of the stored motion in [s] (a simulation must not run longer).
+    step : float
+        Integration step of the CLIK law in [s] (the control period by default).
+    gain : float
+        K, the position feedback of CLIK, in [1/s].
+    posture_gain : float
+        K_0, the null-space pull towards home, in [1/s].
+    damping : float
+        λ of the damped pseudo-inverse in [m²].
+
+    Attributes
+    ----------
+    ik_error : float
+        Largest |x(q_d) - x_d| over the stored motion in [m] (how well the joints follow the
+        circle).
+    """
+
+    arm: Arm
+    frame: str
+    radius: float = 0.05
+    omega: float = 1.0
+    duration: float = 10.0
+    step: float = 1e-3
+    gain: float = 50.0
+    posture_gain: float = 1.0
+    damping: float = 1e-8
+    name: str = field(default="arm-circle", init=False)
+    ik_error: float = field(default=0.0, init=False)
+    _table: tuple[Array, Array, Array] = field(default=(), init=False, repr=False)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        import pinocchio as pin
+
+        for what, value in (("radius", self.radius), ("duration", self.duration), ("step", self.step)):
+            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0.0):
+                raise ParameterError(f"{what} must be a positive number, got {value!r}")
+        if not self.arm.model.existFrame(self.frame):
+            raise ParameterError(f"the arm has no frame {self.frame!r}")
+        check_steps(self.duration / self.step, f"an ArmCircle of {self.duration:g} s at step {self.step:g} s")
+        steps = round(self.duration / self.step)
+        model = self.arm.model
+        data = model.createData()
+        fid = model.getFrameId(self.frame)
+        home = np.asarray(getattr(self.arm.params, "home", ()) or np.zeros(model.nv), dtype=np.float64)
+        pin.framesForwardKinematics(model, data, home)
+        x0 = np.array(data.oMf[fid].translation)
+        r, w = float(self.radius), float(self.omega)
+
+        def target(t: float) -> tuple[Array, Array]:
+            c, s = np.cos(w * t), np.sin(w * t)
+            return x0 + r * np.array([c - 1.0, s, 0.0]), r * w * np.array([-s, c, 0.0])
+
+        def law(t: float, q: Array) -> tuple[Array, float]:
+            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
+            x = data.oMf[fid].translation
+            xd, dxd = target(t)
+            pinv = J.T @ np.linalg.inv(J @ J.T + self.damping * np.eye(3))
+            qd = pinv @ (dxd + self.gain * (xd - x)) + (np.eye(model.nv) - pinv @ J) @ (
+                self.posture_gain * (home - q)
+            )
+            return qd, float(np.linalg.norm(xd - x))
+
+        h = float(self.step)
+        qs, vs = np.empty((steps + 1, model.nv)), np.empty((steps + 1, model.nv))
+        q, worst = home.copy(), 0.0
+        for k in range(steps + 1):
+            t = k * h
+            vs[k], err = law(t, q)
+            qs[k] = q
+            worst = max(worst, err)
+            if k == steps:
+                break
+            k2 = law(t + h / 2, q + h / 2 * vs[k])[0]
+            k3 = law(t + h / 2, q + h / 2 * k2)[0]
+            k4 = law(t + h, q + h * k3)[0]
+            q = q + h / 6 * (vs[k] + 2 * k2 + 2 * k3 + k4)
+        accs = np.gradient(vs, h, axis=0)
+        lo, hi = self.arm.position_limits
+        if np.any(qs < lo) or np.any(qs > hi):
+            raise ParameterError(
+                f"the circle of radius {r:g} m takes the arm past its joint limits: make it smaller"
+            )
+        object.__setattr__(self, "_table", (qs, vs, accs))
+        object.__setattr__(self, "ik_error", worst)
+
+    def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
+        """Desired positions, velocities and accelerations at times ``t`` [s] (0 <= t <= duration)."""
+        ta = _times(t)
+        qs, vs, accs = self._table
+        h, last = float(self.step), qs.shape[0] - 1
+        if np.any(ta < 0.0) or np.any(ta > last * h * (1 + 1e-12)):
+            raise StateError(f"ArmCircle holds t in [0, {last * h:g}] s; build it with a longer duration")
+        x = np.clip(ta / h, 0.0, last)
+        k = np.minimum(np.floor(x).astype(np.intp), max(last - 1, 0))
+        f = (x - k)[..., None]
+        k1 = np.minimum(k + 1, last)
+        f2, f3 = f * f, f * f * f
+        q = (
+            (2 * f3 - 3 * f2 + 1) * qs[k]
+            + (f3 - 2 * f2 + f) * h * vs[k]
+            + (-2 * f3 + 3 * f2) * qs[k1]
+            + (f3 - f2) * h * vs[k1]
+        )
+        return q, (1 - f) * vs[k] + f * vs[k1], (1 - f) * accs[k] + f * accs[k1]
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-ready description (the arm by name, the IK's accuracy)."""
+        return {
+            "kind": type(self).__name__,
+            "arm": getattr(self.arm.params, "name", type(self.arm).__name__),
+            "frame": self.frame,
+            "radius": self.radius,
+            "omega": self.omega,
+            "duration": self.duration,
+            "step": self.step,
+            "gain": self.gain,
+            "posture_gain": self.posture_gain,
+            "damping": self.damping,
+            "ik_error": self.ik_error,
+        }

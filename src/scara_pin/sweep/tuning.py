@@ -1,0 +1,416 @@
+"""Automatic tuning of the nine gains G1-G9 of the thesis loop.
+
+The thesis prints no values of G1-G9 and does not say how they were chosen (the hand-set gains
+of this package, :meth:`~scara_pin.control.controllers.FuzzyGains.from_bandwidth`, are an assumption); its
+ch. 5 recommends "the tuning of fuzzy controller using adaptive techniques to improve the
+performance".
+:func:`tune_gains` tunes them with a global optimiser.
+
+Search space
+    Per joint j the bandwidth ω_j [rad/s], damping ratio ζ_j [-] and error range e_j [rad,
+    rad, m] of :meth:`FuzzyGains.from_bandwidth`, which maps them one-to-one onto the joint's
+    (G_e, G_de, G_out) = (G1, G2, G7), (G3, G4, G8), (G5, G6, G9) for the fixed thesis FIS:
+    nine dimensions, like G1-G9, but with physical bounds (:class:`GainBounds`), searched in
+    log space. The hand-set gains (ω = 25 rad/s, ζ = 1, e = (0.04, 0.04, 0.01)) start the search.
+
+Cost (:class:`TrackingCost`)
+    Per rollout on plant p, with r_j = max|τ_j| / τmax_j the peak applied effort over the
+    plant's effort limit (τ is saturated at τmax, so r_j = 1 means the limit was hit)::
+
+        J_p = Σ_j (rms e_j + w_s · max_{t ≥ t_s} |e_j|) / s_j            tracking
+            + w_τ Σ_j r_j + w_l Σ_j max(0, r_j - h)² + w_sat · #{j : r_j ≥ 1}    effort
+
+    rms e_j = √((1/T) ∫ e_j² dt) is the integral-square-error criterion and t_s = 1 s
+    (:data:`~scara_pin.sim.metrics.STEADY_FROM`); a diverged rollout costs ``divergence_cost``.
+    Over several plant variants J = max_p J_p (robust; or the mean). All terms come from
+    :class:`~scara_pin.sim.batch.BatchMetrics`, accumulated online at every step (memory flat).
+
+Optimiser
+    SciPy's ``differential_evolution(vectorized=True, updating="deferred", polish=False)``,
+    seeded: each generation (``popsize`` × 9 candidates × the plant variants) is evaluated as one
+    batched rollout, or in chunks on an executor (same as :func:`scara_pin.sweep.runner.run_sweep`).
+    ``budget`` bounds the rollouts the optimiser spends (plus 2 per variant for before/after).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+from concurrent.futures import Executor
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..control.controllers import FuzzyGains
+from ..core.exceptions import MissingDependencyError, ParameterError
+from ..sim.metrics import STEADY_FROM, BatchMetrics, TrackingMetrics
+from ..sim.trajectory import Trajectory
+from ..sim.trajectory import scenario as make_scenario
+from ..thesis.parameters import ScaraParameters
+from .rollout import rollouts, stack_gains
+from .variables import BANDWIDTH_DEFAULTS
+
+__all__ = ["GainBounds", "GainEvaluation", "TrackingCost", "TuningResult", "evaluate_gains", "tune_gains"]
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TrackingCost:
+    """The documented tuning cost (module docstring), per rollout; lower is better.
+
+    Attributes
+    ----------
+    error_scale : tuple of 3 float
+        s_j, the error that costs 1, in [rad, rad, m].
+    steady_weight : float
+        w_s on the steady max error (t ≥ ``steady_from``); the term is left out of the cost of
+        runs that end before ``steady_from`` (an empty window has no steady error).
+    torque_weight : float
+        w_τ on the peak effort ratios r_j.
+    headroom : float
+        h: effort ratios above it pay ``limit_weight`` (r_j - h)².
+    limit_weight : float
+        w_l.
+    saturation_cost : float
+        w_sat, per joint that reached its effort limit.
+    divergence_cost : float
+        Cost of a rollout that diverged.
+    aggregate : {"max", "mean"}
+        How the costs of several plant variants combine.
+    """
+
+    error_scale: tuple[float, float, float] = (1e-3, 1e-3, 1e-3)
+    steady_weight: float = 1.0
+    torque_weight: float = 0.1
+    headroom: float = 0.9
+    limit_weight: float = 1000.0
+    saturation_cost: float = 100.0
+    divergence_cost: float = 1e6
+    aggregate: Literal["max", "mean"] = "max"
+
+    def __post_init__(self) -> None:
+        if self.aggregate not in ("max", "mean"):
+            raise ParameterError(f"TrackingCost.aggregate must be 'max' or 'mean', got {self.aggregate!r}")
+        if min(self.error_scale) <= 0:
+            raise ParameterError(f"TrackingCost.error_scale must be > 0 per joint, got {self.error_scale}")
+
+    def __call__(self, metrics: BatchMetrics, effort_limit: ArrayLike) -> Array:
+        """Return J_p of each rollout, ``(B,)``, from its metrics and effort limits ``(B, 3)``."""
+        s = np.asarray(self.error_scale)
+        r = metrics.max_abs_torque / np.asarray(effort_limit, dtype=np.float64)
+        # a run shorter than steady_from has no steady window: the term is dropped, not read as 0 error
+        steady = np.where(metrics.steady_samples[:, None] > 0, metrics.steady_max_abs_position_error, 0.0)
+        track = (metrics.rms_position_error + self.steady_weight * steady) / s
+        effort = self.torque_weight * r + self.limit_weight * np.maximum(0.0, r - self.headroom) ** 2
+        J: Array = track.sum(axis=1) + effort.sum(axis=1) + self.saturation_cost * (r >= 1.0).sum(axis=1)
+        return np.where(metrics.diverged, self.divergence_cost, J)
+
+    def combine(self, J: Array) -> Array:
+        """Combine per-variant costs ``(S, V)`` into one cost per candidate ``(S,)``."""
+        out: Array = J.max(axis=1) if self.aggregate == "max" else J.mean(axis=1)
+        return out
+
+
+def _pairs(x: ArrayLike, name: str) -> Array:
+    a = np.array(np.broadcast_to(np.asarray(x, dtype=np.float64), (3, 2)))
+    if not (np.all(np.isfinite(a)) and np.all(a[:, 0] > 0) and np.all(a[:, 0] < a[:, 1])):
+        raise ParameterError(
+            f"GainBounds.{name} needs 0 < lo < hi (a pair, or one per joint), got {a.tolist()}"
+        )
+    return a
+
+
+@dataclass(frozen=True)
+class GainBounds:
+    """Search box of the tuner: a (lo, hi) pair for all joints, or three pairs (one per joint).
+
+    Attributes
+    ----------
+    omega : pair(s) of float
+        Bandwidth ω in [rad/s].
+    zeta : pair(s) of float
+        Damping ratio ζ.
+    error_range : pair(s) of float
+        Error that saturates the TSK universe, in [rad, rad, m].
+    """
+
+    omega: ArrayLike = (5.0, 200.0)
+    zeta: ArrayLike = (0.5, 2.0)
+    error_range: ArrayLike = ((0.004, 0.4), (0.004, 0.4), (0.001, 0.1))
+
+    def log_box(self) -> Array:
+        """Return the ``(9, 2)`` box in log space: ω1-3, ζ1-3, e1-3."""
+        box: Array = np.log(
+            np.concatenate([_pairs(getattr(self, k), k) for k in ("omega", "zeta", "error_range")])
+        )
+        return box
+
+
+def _gains_of(x: Array) -> FuzzyGains:
+    """Gains of one search point x (9,): log ω, log ζ, log e per joint."""
+    w, z, e = np.exp(x[0:3]), np.exp(x[3:6]), np.exp(x[6:9])
+    return FuzzyGains.from_bandwidth(omega=w, zeta=z, error_range=e)
+
+
+@dataclass(frozen=True)
+class GainEvaluation:
+    """Gains evaluated on each plant variant (the tuning scenario and horizon).
+
+    Attributes
+    ----------
+    cost : float
+        Combined cost J.
+    costs : ndarray, shape (V,)
+        J_p per plant variant.
+    metrics : tuple of TrackingMetrics
+        Per-joint metrics per variant (:func:`~scara_pin.sim.metrics.tracking_metrics`).
+    saturated : ndarray of bool, shape (V,)
+        Whether some joint reached its effort limit on that variant.
+    """
+
+    cost: float
+    costs: Array
+    metrics: tuple[TrackingMetrics, ...]
+    saturated: NDArray[np.bool_]
+
+    @property
+    def steady_max_abs_position_error(self) -> float:
+        """Largest error for t ≥ 1 s over joints and variants, in [rad] or [m]."""
+        return max(m.steady_max_abs_position_error for m in self.metrics)
+
+    @property
+    def within_limits(self) -> bool:
+        """True if no joint reached its effort limit on any variant (τ never saturated)."""
+        return not bool(self.saturated.any())
+
+
+def evaluate_gains(
+    gains: FuzzyGains,
+    scenario: str | Trajectory = "thesis",
+    *,
+    plants: Sequence[ScaraParameters] | None = None,
+    model: ScaraParameters | None = None,
+    duration: float = 10.0,
+    dt: float = 1e-3,
+    cost: TrackingCost | None = None,
+) -> GainEvaluation:
+    """Run ``gains`` ``(3,)`` on every plant variant and return costs and metrics.
+
+    ``plants`` defaults to the nominal plant, ``model`` (the controller's) to the nominal arm.
+    """
+    cost = cost or TrackingCost()
+    variants = list(plants or [ScaraParameters()])
+    traj = make_scenario(scenario) if isinstance(scenario, str) else scenario
+    batch = rollouts(
+        variants, stack_gains([gains] * len(variants)), traj, duration, dt, model=model, record="metrics"
+    )
+    limits = np.array([p.effort_limit for p in variants])
+    J = cost(batch.metrics, limits)
+    controller = batch.metadata[0]["controller"]["kind"]
+    return GainEvaluation(
+        cost=float(cost.combine(J[None, :])[0]),
+        costs=J,
+        metrics=tuple(
+            TrackingMetrics.from_batch(
+                batch.metrics,
+                i,
+                joint_names=batch.joint_names,
+                effort_limit=limits[i],
+                scenario=traj.name,
+                controller=controller,
+                steady_from=STEADY_FROM,
+            )
+            for i in range(len(variants))
+        ),
+        saturated=np.any(batch.metrics.max_abs_torque >= limits, axis=1),
+    )
+
+
+@dataclass(frozen=True)
+class _Rollouts:
+    """A picklable block of rollouts for an executor (candidates × variants, flattened)."""
+
+    plants: tuple[ScaraParameters, ...]
+    gains: FuzzyGains
+    trajectory: Trajectory
+    duration: float
+    dt: float
+    model: ScaraParameters | None
+    threads: int | None
+
+
+def _run(task: _Rollouts) -> BatchMetrics:
+    return rollouts(
+        task.plants,
+        task.gains,
+        task.trajectory,
+        task.duration,
+        task.dt,
+        model=task.model,
+        threads=task.threads,
+    ).metrics
+
+
+@dataclass(frozen=True)
+class TuningResult:
+    """Outcome of :func:`tune_gains`.
+
+    Attributes
+    ----------
+    gains : FuzzyGains
+        The tuned G1-G9, ``(3,)`` each.
+    omega, zeta, error_range : ndarray, shape (3,)
+        The tuned point of the search space, in [rad/s], [-], [rad, rad, m].
+    before, after : GainEvaluation
+        The hand-set gains and the tuned gains on the tuning scenario, horizon and plants.
+    history : ndarray
+        Best cost so far after each generation (entry 0: the initial population).
+    rollouts : int
+        Rollouts spent by the optimiser.
+    message : str
+        SciPy's termination message.
+    """
+
+    gains: FuzzyGains
+    omega: Array
+    zeta: Array
+    error_range: Array
+    before: GainEvaluation
+    after: GainEvaluation
+    history: Array
+    rollouts: int
+    message: str = ""
+
+
+def tune_gains(
+    scenario: str | Trajectory = "thesis",
+    *,
+    cost: TrackingCost | None = None,
+    bounds: GainBounds | None = None,
+    seed: int = 0,
+    plants: Sequence[ScaraParameters] | None = None,
+    model: ScaraParameters | None = None,
+    budget: int = 2000,
+    duration: float = 10.0,
+    dt: float = 1e-3,
+    popsize: int = 5,
+    executor: Executor | None = None,
+    chunk_size: int = 128,
+    threads: int | None = None,
+) -> TuningResult:
+    """Find G1-G9 of the thesis loop minimising ``cost`` over one or several plant variants.
+
+    Parameters
+    ----------
+    scenario : str or Trajectory
+        Tuning scenario (``"thesis"``, ``"circle"``, ``"p2p"`` or a trajectory).
+    cost : TrackingCost, optional
+        The cost (defaults documented in the module docstring).
+    bounds : GainBounds, optional
+        The search box (default ω ∈ [5, 200] rad/s, ζ ∈ [0.5, 2], e ∈ [0.1, 10] × hand-set).
+    seed : int
+        Seed of the optimiser; the result is a function of the arguments only.
+    plants : sequence of ScaraParameters, optional
+        Plant variants (default: the nominal plant), e.g. ``[ScaraParameters().with_payload(1.0)]``.
+    model : ScaraParameters, optional
+        The controller's model of the arm (default nominal).
+    budget : int
+        Most rollouts the optimiser may spend; it runs ``budget // (popsize · 9 · V) - 1``
+        generations (at least 1).
+    duration, dt : float
+        Tuning horizon and step in [s].
+    popsize : int
+        SciPy's population multiplier: popsize · 9 candidates per generation.
+    executor : concurrent.futures.Executor, optional
+        Evaluate each population in chunks of ``chunk_size`` rollouts there (results equal
+        the in-process ones).
+    threads : int, optional
+        Pinocchio threads per dynamics call (default 1 with an executor).
+
+    Raises
+    ------
+    ParameterError
+        If the budget buys less than two generations, or for invalid bounds or popsize.
+    MissingDependencyError
+        Without SciPy.
+    """
+    try:
+        optimize = importlib.import_module("scipy.optimize")
+    except ImportError as e:
+        raise MissingDependencyError("tune_gains needs SciPy: pip install 'scara-pin[tune]'") from e
+    cost, bounds = cost or TrackingCost(), bounds or GainBounds()
+    variants = tuple(plants or [ScaraParameters()])
+    for name, value in (("popsize", popsize), ("budget", budget), ("chunk_size", chunk_size)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ParameterError(f"{name} must be an integer >= 1, got {value!r}")
+    per_generation = popsize * 9 * len(variants)
+    generations = budget // per_generation - 1
+    if generations < 1:
+        raise ParameterError(
+            f"budget {budget} rollouts buys less than two generations of {popsize * 9} candidates × "
+            f"{len(variants)} plant(s) = {per_generation} rollouts each; give at least {2 * per_generation}"
+        )
+    traj = make_scenario(scenario) if isinstance(scenario, str) else scenario
+    box = bounds.log_box()
+    limits = np.array([p.effort_limit for p in variants])
+    per_chunk = threads if threads is not None else (None if executor is None else 1)
+    history: list[float] = []
+    spent = [0]
+
+    def population_cost(x: Array) -> Array:  # x (9, S): one column per candidate
+        S, V = x.shape[1], len(variants)
+        gains = [g for g in (_gains_of(x[:, s]) for s in range(S)) for _ in range(V)]  # candidate-major
+        every = variants * S
+        step = S * V if executor is None else chunk_size
+        tasks = [
+            _Rollouts(
+                every[i : i + step], stack_gains(gains[i : i + step]), traj, duration, dt, model, per_chunk
+            )
+            for i in range(0, S * V, step)
+        ]
+        if executor is None:
+            parts = [_run(t) for t in tasks]
+        else:
+            futures = [executor.submit(_run, t) for t in tasks]
+            parts = [f.result() for f in futures]  # in submission order: independent of scheduling
+        metrics = BatchMetrics(
+            *(np.concatenate([getattr(m, f) for m in parts]) for f in BatchMetrics.__dataclass_fields__)
+        )
+        J = cost.combine(cost(metrics, np.tile(limits, (S, 1))).reshape(S, V))
+        history.append(min(float(J.min()), history[-1] if history else np.inf))
+        spent[0] += S * V
+        return J
+
+    defaults = [
+        np.broadcast_to(np.asarray(BANDWIDTH_DEFAULTS[k], dtype=np.float64), (3,))
+        for k in ("omega", "zeta", "error_range")
+    ]
+    start = np.log(np.concatenate(defaults))  # the hand-set gains
+    res = optimize.differential_evolution(
+        population_cost,
+        [tuple(b) for b in box],
+        maxiter=generations,
+        popsize=popsize,
+        tol=0.0,
+        seed=seed,
+        polish=False,
+        x0=np.clip(start, box[:, 0], box[:, 1]),
+        updating="deferred",
+        vectorized=True,
+    )
+    best = _gains_of(np.asarray(res.x))
+    kw: dict[str, Any] = {"plants": variants, "model": model, "duration": duration, "dt": dt, "cost": cost}
+    return TuningResult(
+        gains=best,
+        omega=np.exp(res.x[0:3]),
+        zeta=np.exp(res.x[3:6]),
+        error_range=np.exp(res.x[6:9]),
+        before=evaluate_gains(FuzzyGains.from_bandwidth(), traj, **kw),
+        after=evaluate_gains(best, traj, **kw),
+        history=np.asarray(history),
+        rollouts=spent[0],
+        message=str(res.message),
+    )

@@ -1,0 +1,1 @@
+"""Layer 9, viz: meshcat playback, live and as a standalone HTML file."""
