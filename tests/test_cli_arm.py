@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
-from scara_pin.arms import ROBOTS
+from scara_pin.arms import ROBOTS, load_arm
 from scara_pin.cli import main
 from scara_pin.model_checks import example_robot_urdf
+from scara_pin.result import SimulationResult
+from scara_pin.visualization import export_html
 
 
 def test_robots_lists_every_arm_with_its_status(capsys: pytest.CaptureFixture[str]) -> None:
@@ -64,3 +67,18 @@ def test_track_arm_bad_input_exits_two(
 def test_robots_bad_samples_exits_two(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["robots", "--samples", "0"]) == 2
     assert "--samples must be an integer >= 1" in capsys.readouterr().err
+
+
+def test_play_a_saved_arm_result_as_html(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    saved, page = tmp_path / "ur5.npz", tmp_path / "ur5.html"
+    assert main(["track", "--robot", "ur5", "--duration", "0.5", "--save", str(saved)]) == 0
+    capsys.readouterr()
+    assert main(["play", str(saved), "--robot", "ur5", "--frame", "tool0", "--html", str(page)]) == 0
+    same = tmp_path / "api" / "ur5.html"  # the CLI writes what the API writes for that arm and frame
+    same.parent.mkdir()
+    export_html(SimulationResult.load(saved), same, robot=load_arm("ur5"), frame="tool0")
+    cli, api = page.stat().st_size, same.stat().st_size  # equal but for meshcat's random object ids
+    assert abs(cli - api) <= 1e-4 * api and cli > 5_000_000  # the UR5's meshes are embedded
+    assert main(["play", str(saved), "--html", str(tmp_path / "thesis.html")]) == 2  # not the thesis arm
+    assert "--robot NAME" in capsys.readouterr().err
+    assert main(["play", str(saved), "--frame", "tool0", "--html", str(page)]) == 2

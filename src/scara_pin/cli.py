@@ -346,6 +346,7 @@ def _track(args: argparse.Namespace) -> int:
 
 
 def _play(args: argparse.Namespace) -> int:
+    from .arms import load_arm
     from .result import SimulationResult
     from .robot import load_robot
     from .visualization import Viewer, export_html
@@ -364,10 +365,15 @@ def _play(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.speed) and args.speed > 0.0):
         raise ParameterError(f"--speed must be a finite factor > 0, got {args.speed}")
     result = SimulationResult.load(args.result)
-    robot = load_robot(args.urdf) if args.urdf else load_robot()
+    if args.robot or args.arm_urdf:
+        robot = load_arm(args.robot or args.arm_urdf)
+    else:
+        if args.frame:
+            raise ParameterError("--frame applies to a generic arm: give --robot NAME or --arm-urdf PATH")
+        robot = load_robot(args.urdf) if args.urdf else load_robot()
     result.check_joint_names(robot.joint_names)
     if args.html:
-        export_html(result, args.html, robot=robot)
+        export_html(result, args.html, robot=robot, frame=args.frame)
         print(f"wrote {args.html}", file=sys.stderr)
         return 0
     with Viewer(robot, port=args.port) as viewer:
@@ -375,7 +381,7 @@ def _play(args: argparse.Namespace) -> int:
             raise ViewerError(
                 f"no browser connected to {viewer.url} within {args.wait:g} s; open it and retry"
             )
-        viewer.play(result, speed=args.speed)
+        viewer.play(result, speed=args.speed, frame=args.frame)
     return 0
 
 
@@ -522,9 +528,15 @@ def _parser() -> argparse.ArgumentParser:
         metavar="S",
         help="seconds to wait for a browser [s], >= 0",
     )
-    ply.add_argument(
-        "--urdf", metavar="PATH", help="URDF the result was produced with (default: shipped arm)"
+    from .arms import ROBOTS
+
+    arm = ply.add_mutually_exclusive_group()
+    arm.add_argument(
+        "--urdf", metavar="PATH", help="thesis-arm URDF the result was produced with (default: shipped arm)"
     )
+    arm.add_argument("--robot", choices=tuple(ROBOTS), help="the named arm a `track --robot` result is of")
+    arm.add_argument("--arm-urdf", metavar="PATH", help="the URDF of the generic arm the result is of")
+    ply.add_argument("--frame", help="frame whose path is drawn for a generic arm (default: its last link)")
     ply.set_defaults(func=_play)
 
     add_commands(sub)  # sweep, tune

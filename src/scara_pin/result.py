@@ -332,5 +332,6 @@ class SimulationResult:
         if tuple(names) != self.joint_names:
             raise ResultFileError(
                 f"result is from a robot with joints {list(self.joint_names)}, not {list(names)}: "
-                "load the URDF that produced it"
+                "load the robot that produced it (a generic arm: `scara-pin play --robot NAME` or "
+                "--arm-urdf PATH)"
             )
