@@ -250,7 +250,7 @@ def test_page_opens_offline_without_errors(tab: Tab, site: Path, page: str) -> N
     if page == "maths":  # MathJax, served from _static, typesets the TSK output equation
         opened.wait_for_selector("mjx-container", timeout=20_000)
     if page == "api":
-        assert opened.locator("dt.sig#scara_pin\\.robot\\.Robot").count() == 1
+        assert opened.locator("dt.sig#scara_pin\\.thesis\\.robot\\.Robot").count() == 1
     opened.wait_for_timeout(500)  # late console errors of deferred scripts
     assert tab.errors == []
     assert tab.blocked == []

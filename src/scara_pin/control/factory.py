@@ -30,22 +30,22 @@ FUZZY_CONTROLLERS = ("fuzzy-ct", "fuzzy-pd", "fuzzy-ct-i", "fuzzy-pd-i", "fuzzy-
 
 
 def make_controller(
-    name: str, model: Arm, *, fis: TSKFis | None = None, effort_limit: ArrayLike | None = None
+    name: str, nominal: Arm, *, fis: TSKFis | None = None, effort_limit: ArrayLike | None = None
 ) -> Controller:
-    """Build a controller by name with its default gains, using ``model`` where it needs one.
+    """Build a controller by name with its default gains, using ``nominal`` where it needs one.
 
     Parameters
     ----------
     name : str
         One of :data:`CONTROLLERS`.
-    model : Arm
+    nominal : Arm
         The controller's model of the arm (the integral and adaptive laws: the thesis arm only).
     fis : TSKFis, optional
         The TSK system of a fuzzy controller (default: the thesis FIS), e.g. one read by
         :func:`scara_pin.fuzzy.fis_import.load_fis`; the gains are scaled to its slope at 0.
     effort_limit : array_like, optional
         Actuator limits [N·m, N·m, N] for the anti-windup of the integral and adaptive loops;
-        default ``model.effort_limit``.
+        default ``nominal.effort_limit``.
 
     Raises
     ------
@@ -57,23 +57,23 @@ def make_controller(
         raise ParameterError(
             f"controller {name!r} has no fuzzy system; a FIS needs one of {FUZZY_CONTROLLERS}"
         )
-    limit = model.effort_limit if effort_limit is None else effort_limit
+    limit = nominal.effort_limit if effort_limit is None else effort_limit
     if name in ("fuzzy-ct-i", "fuzzy-pd-i", "fuzzy-ct-adaptive"):
-        if not isinstance(model, Robot):
+        if not isinstance(nominal, Robot):
             raise ParameterError(
                 f"controller {name!r} is for the thesis arm; for this arm use {', '.join(ARM_CONTROLLERS)}"
             )
         if name == "fuzzy-ct-i":
-            return IntegralFuzzyComputedTorque(model, limit, fis=fis)
+            return IntegralFuzzyComputedTorque(nominal, limit, fis=fis)
         if name == "fuzzy-pd-i":
-            return IntegralFuzzyPD(limit, fis=fis, gravity_model=model)
-        return AdaptiveFuzzyComputedTorque(model, limit, fis=fis)
+            return IntegralFuzzyPD(limit, fis=fis, gravity_model=nominal)
+        return AdaptiveFuzzyComputedTorque(nominal, limit, fis=fis)
     if name == "fuzzy-ct":
-        return FuzzyComputedTorque(model, fis=fis)
+        return FuzzyComputedTorque(nominal, fis=fis)
     if name == "fuzzy-pd":
-        return FuzzyPD(fis=fis, gravity_model=model)
+        return FuzzyPD(fis=fis, gravity_model=nominal)
     if name == "pid":
-        return PID(gravity_model=model)
+        return PID(gravity_model=nominal)
     if name == "ct-pd":
-        return ComputedTorquePD(model)
+        return ComputedTorquePD(nominal)
     raise ParameterError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLERS)}")

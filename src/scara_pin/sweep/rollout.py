@@ -137,7 +137,7 @@ def rollouts(
     duration: float,
     dt: float = 1e-3,
     *,
-    model: ScaraParameters | None = None,
+    nominal: ScaraParameters | None = None,
     threads: int | None = None,
     record: Record = "metrics",
 ) -> BatchResult:
@@ -153,8 +153,8 @@ def rollouts(
         Desired motion.
     duration, dt : float
         Simulated time and step in [s].
-    model : ScaraParameters, optional
-        The controller's model (default: nominal ``ScaraParameters()``).
+    nominal : ScaraParameters, optional
+        The controller's model of the arm (default: ``ScaraParameters()``).
     threads : int, optional
         Pinocchio threads per batched dynamics call (default: the :class:`Robot` default); 1
         in worker processes avoids oversubscribing the cores. Results do not depend on it.
@@ -166,7 +166,7 @@ def rollouts(
         if p not in robots:
             robots[p] = load_robot(params=p)
             robots[p].threads = threads or robots[p].threads
-    controller = FuzzyComputedTorque(load_robot(params=model or ScaraParameters()), gains)
+    controller = FuzzyComputedTorque(load_robot(params=nominal or ScaraParameters()), gains)
     return simulate_batch(
         [robots[p] for p in plants], controller, trajectory, duration, dt, record=record, on_divergence="mark"
     )

@@ -192,20 +192,20 @@ def evaluate_gains(
     scenario: str | Trajectory = "thesis",
     *,
     plants: Sequence[ScaraParameters] | None = None,
-    model: ScaraParameters | None = None,
+    nominal: ScaraParameters | None = None,
     duration: float = 10.0,
     dt: float = 1e-3,
     cost: TrackingCost | None = None,
 ) -> GainEvaluation:
     """Run ``gains`` ``(3,)`` on every plant variant and return costs and metrics.
 
-    ``plants`` defaults to the nominal plant, ``model`` (the controller's) to the nominal arm.
+    ``plants`` defaults to the nominal plant, ``nominal`` (the controller's model) to the nominal arm.
     """
     cost = cost or TrackingCost()
     variants = list(plants or [ScaraParameters()])
     traj = make_scenario(scenario) if isinstance(scenario, str) else scenario
     batch = rollouts(
-        variants, stack_gains([gains] * len(variants)), traj, duration, dt, model=model, record="metrics"
+        variants, stack_gains([gains] * len(variants)), traj, duration, dt, nominal=nominal, record="metrics"
     )
     limits = np.array([p.effort_limit for p in variants])
     J = cost(batch.metrics, limits)
@@ -238,7 +238,7 @@ class _Rollouts:
     trajectory: Trajectory
     duration: float
     dt: float
-    model: ScaraParameters | None
+    nominal: ScaraParameters | None
     threads: int | None
 
 
@@ -249,7 +249,7 @@ def _run(task: _Rollouts) -> BatchMetrics:
         task.trajectory,
         task.duration,
         task.dt,
-        model=task.model,
+        nominal=task.nominal,
         threads=task.threads,
     ).metrics
 
@@ -292,7 +292,7 @@ def tune_gains(
     bounds: GainBounds | None = None,
     seed: int = 0,
     plants: Sequence[ScaraParameters] | None = None,
-    model: ScaraParameters | None = None,
+    nominal: ScaraParameters | None = None,
     budget: int = 2000,
     duration: float = 10.0,
     dt: float = 1e-3,
@@ -315,7 +315,7 @@ def tune_gains(
         Seed of the optimiser; the result is a function of the arguments only.
     plants : sequence of ScaraParameters, optional
         Plant variants (default: the nominal plant), e.g. ``[ScaraParameters().with_payload(1.0)]``.
-    model : ScaraParameters, optional
+    nominal : ScaraParameters, optional
         The controller's model of the arm (default nominal).
     budget : int
         Most rollouts the optimiser may spend; it runs ``budget // (popsize · 9 · V) - 1``
@@ -367,7 +367,7 @@ def tune_gains(
         step = S * V if executor is None else chunk_size
         tasks = [
             _Rollouts(
-                every[i : i + step], stack_gains(gains[i : i + step]), traj, duration, dt, model, per_chunk
+                every[i : i + step], stack_gains(gains[i : i + step]), traj, duration, dt, nominal, per_chunk
             )
             for i in range(0, S * V, step)
         ]
@@ -402,7 +402,13 @@ def tune_gains(
         vectorized=True,
     )
     best = _gains_of(np.asarray(res.x))
-    kw: dict[str, Any] = {"plants": variants, "model": model, "duration": duration, "dt": dt, "cost": cost}
+    kw: dict[str, Any] = {
+        "plants": variants,
+        "nominal": nominal,
+        "duration": duration,
+        "dt": dt,
+        "cost": cost,
+    }
     return TuningResult(
         gains=best,
         omega=np.exp(res.x[0:3]),
