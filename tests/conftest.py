@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
+import os
 import sys
+
+# Before Pinocchio loads libgomp: idle OpenMP threads (abaInParallel) sleep instead of spinning.
+# Spinning doubled the CPU time of the batch tests on a shared 2-core machine (test_tuning.py:
+# 49.5 s -> 24.9 s of user time) and took that time from every other process; results are equal.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import numpy as np
 import pytest
