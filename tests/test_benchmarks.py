@@ -12,6 +12,7 @@ import pytest
 RUN = Path(__file__).resolve().parents[1] / "benchmarks" / "run.py"
 
 
+@pytest.mark.slow  # ≈ 17 s: every section of the harness
 @pytest.mark.skipif(not RUN.exists(), reason="source tree not present")
 def test_benchmark_smoke_run_reports_every_section() -> None:
     out = subprocess.run(

@@ -85,6 +85,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_table(tmp_path: Path, spec_fi
     assert len(list(store.glob("chunk-*.npz"))) == 30 and not list(store.glob(".*.tmp"))
 
 
+@pytest.mark.slow  # ≈ 15 s: a local Dask cluster of worker processes
 def test_workers_and_a_local_dask_cluster_give_the_same_table(tmp_path: Path, spec_file: Path) -> None:
     _require("distributed")
     pq = _require("pyarrow.parquet")

@@ -44,6 +44,7 @@ def process_pool() -> Iterator[Executor]:
         yield pool
 
 
+@pytest.mark.slow  # the `tuned` fixture: 900 rollouts, ≈ 17 s
 def test_tuned_gains_beat_the_hand_set_gains_and_meet_the_acceptance(tuned: TuningResult) -> None:
     assert tuned.after.cost < 0.25 * tuned.before.cost  # on the tuning horizon
     hand, new = (
@@ -57,6 +58,7 @@ def test_tuned_gains_beat_the_hand_set_gains_and_meet_the_acceptance(tuned: Tuni
         assert j.max_abs_torque < j.effort_limit
 
 
+@pytest.mark.slow  # the `tuned` fixture
 def test_history_and_budget(tuned: TuningResult) -> None:
     assert tuned.rollouts == 900  # 45 candidates x (1 + 19 generations)
     assert tuned.history.size == 20 and np.all(np.diff(tuned.history) <= 0)
