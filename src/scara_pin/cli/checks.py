@@ -9,7 +9,6 @@ from pathlib import Path
 from typing import Any
 
 from ..core.exceptions import ParameterError
-from ..report.tables import joint_units
 
 __all__: list[str] = []
 
@@ -37,6 +36,8 @@ def _check_static_load(plant: Any, trajectory: Any, args: argparse.Namespace) ->
     |g_i(q)| exceeds its effort limit can never follow, whatever the controller.
     """
     import numpy as np
+
+    from ..report.tables import joint_units
 
     t = np.linspace(0.0, args.duration, 201)
     load = np.abs(plant.gravity(trajectory(t)[0])).max(axis=0)
