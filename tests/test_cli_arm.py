@@ -7,11 +7,11 @@ from pathlib import Path
 
 import pytest
 
-from scara_pin.arms import ROBOTS, load_arm
-from scara_pin.cli import main
-from scara_pin.model_checks import example_robot_urdf
-from scara_pin.result import SimulationResult
-from scara_pin.visualization import export_html
+from scara_pin.cli.main import main
+from scara_pin.model.arms import ROBOTS, load_arm
+from scara_pin.model.model_checks import example_robot_urdf
+from scara_pin.sim.result import SimulationResult
+from scara_pin.viz.visualization import export_html
 
 
 def test_robots_lists_every_arm_with_its_status(capsys: pytest.CaptureFixture[str]) -> None:
