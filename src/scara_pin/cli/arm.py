@@ -14,19 +14,17 @@ import argparse
 import sys
 from typing import Any
 
-import numpy as np
-import pinocchio as pin
-
 from ..core.exceptions import ParameterError
 from ..core.json_output import finite_json
+from ..sim.trajectory import ARM_AMPLITUDE, ARM_FREQUENCY, ARM_MOTIONS
 
 __all__ = ["add_commands", "add_track_options", "track_arm"]
 
-MOTIONS = ("sinusoid", "p2p", "circle")
-"""Desired motions of ``track --robot``: :class:`~scara_pin.sim.trajectory.JointSinusoid` or
-:class:`~scara_pin.sim.trajectory.QuinticTrajectory` around the home configuration, or a Cartesian
-circle of ``--frame`` (radius ``--amplitude`` in m) by differential IK
-(:class:`~scara_pin.sim.trajectory.ArmCircle`)."""
+MOTIONS = ARM_MOTIONS
+"""Desired motions of ``track --robot`` (:func:`scara_pin.sim.trajectory.arm_motion`):
+:class:`~scara_pin.sim.trajectory.JointSinusoid` or :class:`~scara_pin.sim.trajectory.QuinticTrajectory`
+around the home configuration, or a Cartesian circle of ``--frame`` (radius ``--amplitude`` in m)
+by differential IK (:class:`~scara_pin.sim.trajectory.ArmCircle`)."""
 
 
 def add_commands(sub: Any) -> None:
@@ -59,12 +57,16 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
     group.add_argument(
         "--amplitude",
         type=float,
-        default=0.2,
+        default=ARM_AMPLITUDE,
         metavar="RAD",
         help="amplitude (or p2p step) per joint [rad or m]; circle radius [m]",
     )
     group.add_argument(
-        "--frequency", type=float, default=1.0, metavar="RAD/S", help="sinusoid or circle frequency [rad/s]"
+        "--frequency",
+        type=float,
+        default=ARM_FREQUENCY,
+        metavar="RAD/S",
+        help="sinusoid or circle frequency [rad/s]",
     )
     group.add_argument("--frame", help="the frame that runs --motion circle (default: the arm's last link)")
     group.add_argument(
@@ -117,11 +119,11 @@ def _arm_controller(name: str, nominal: Any, args: argparse.Namespace, fis: Any)
 def track_arm(args: argparse.Namespace) -> int:
     """Run ``scara-pin track --robot NAME | --urdf PATH`` (see the module docstring)."""
     from ..control.factory import ARM_CONTROLLERS
-    from ..model.arms import load_arm, with_mass_scale, with_payload
+    from ..model.arms import arm_variant, load_arm
     from ..report.tables import comparison_table, joint_units, metric_table, metrics_json
     from ..sim.metrics import tracking_metrics
     from ..sim.simulation import simulate
-    from ..sim.trajectory import ArmCircle, JointSinusoid, QuinticTrajectory
+    from ..sim.trajectory import arm_motion
 
     if args.robot and args.urdf:
         raise ParameterError("give --robot NAME or --urdf PATH, not both")
@@ -147,25 +149,10 @@ def track_arm(args: argparse.Namespace) -> int:
 
         fis = load_fis(args.fis)
     nominal = load_arm(args.robot or args.urdf)
-    plant = with_mass_scale(nominal, 1.0 + args.mass_error)
-    if args.payload > 0.0:
-        plant = with_payload(plant, args.payload, args.frame)
-    home = np.asarray(nominal.params.home)
-    if args.motion == "sinusoid":
-        trajectory: Any = JointSinusoid.around(home, args.amplitude, args.frequency)
-    elif args.motion == "p2p":
-        trajectory = QuinticTrajectory(start=tuple(home), goal=tuple(home + args.amplitude), move_time=2.0)
-    else:
-        frame = args.frame or [f.name for f in nominal.model.frames if f.type == pin.FrameType.BODY][-1]
-        trajectory = ArmCircle(
-            nominal, frame, radius=args.amplitude, omega=args.frequency, duration=args.duration
-        )
-    lo, hi = nominal.position_limits
-    reach = np.stack([home - abs(args.amplitude), home + abs(args.amplitude)])  # the motion's extremes
-    if args.motion != "circle" and (np.any(reach < lo) or np.any(reach > hi)):
-        raise ParameterError(
-            f"the desired motion leaves the joint limits of {nominal.params.name}: lower --amplitude"
-        )
+    plant = arm_variant(nominal, args.mass_error, args.payload, args.frame)
+    trajectory = arm_motion(
+        nominal, args.motion, args.amplitude, args.frequency, frame=args.frame, duration=args.duration
+    )
     from .checks import _check_static_load
 
     _check_static_load(plant, trajectory, args)

@@ -30,7 +30,16 @@ from ..core.process_guard import end_with_parent, stop_workers
 __all__ = ["add_commands"]
 
 _POSITION_UNITS = ("rad", "rad", "m")
-"""Position units of the thesis arm's joints (RRP), the only arm sweeps and tuning run on."""
+"""Position units of the thesis arm's joints (RRP)."""
+
+
+def _position_units(arm: Any) -> tuple[str, ...]:
+    """Position units per joint: the thesis arm's (``arm`` None), or from a generic arm's joints."""
+    if arm is None:
+        return _POSITION_UNITS
+    from ..report.tables import joint_units
+
+    return tuple(u.position for u in joint_units(arm))
 
 
 @contextmanager
@@ -79,7 +88,7 @@ def _executor(scheduler: str | None, workers: int | None) -> Iterator[Executor |
 def _sweep(args: argparse.Namespace) -> int:
     from ..sweep.runner import load_spec, run_sweep
 
-    spec = load_spec(args.spec)
+    spec = load_spec(args.spec, robot=args.robot, urdf=args.urdf)
     if args.out and Path(args.out).suffix not in (".csv", ".parquet"):
         raise ParameterError(f"--out {args.out}: give a .csv or .parquet file name")
     store = args.store or (f"{args.out}.store" if args.out else None)
@@ -90,16 +99,18 @@ def _sweep(args: argparse.Namespace) -> int:
         sys.stdout.write(table.to_csv())
         return 0
     table.save(args.out)
+    arm = "" if spec.source is None else f" of {spec.source}"
     print(
-        f"{len(table)} rollouts ({spec.scenario}, {spec.duration:g} s each) in "
+        f"{len(table)} rollouts{arm} ({spec.scenario}, {spec.duration:g} s each) in "
         f"{time.perf_counter() - start:.1f} s; wrote {args.out} (chunks kept in {store})"
     )
     print(f"{'metric':<22}{'joint':<7}{'unit':<6}{'median':>11}{'worst':>11}  row")
+    units = _position_units(None if spec.source is None else spec.nominal())
     for col, label in (
         ("max_abs_position_error", "max |e|"),
         ("steady_max_abs_position_error", "max |e| t ≥ 1 s"),
     ):
-        for j, unit in enumerate(_POSITION_UNITS, start=1):  # the thesis arm: revolute, revolute, prismatic
+        for j, unit in enumerate(units, start=1):
             v = table[f"{col}_{j}"]
             if np.isnan(v).all():  # an empty window is undefined, not 0
                 print(f"{label:<22}{j:<7}{unit:<6} n/a: no rollout reaches t ≥ 1 s ({spec.duration:g} s)")
@@ -112,16 +123,22 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
-def _evaluation(ev: Any) -> dict[str, Any]:
-    from ..report.tables import PRISMATIC, REVOLUTE, metrics_json
+def _joint_units(arm: Any) -> tuple[Any, ...]:
+    """Units per joint: the thesis arm's (``arm`` None: RRP), or from a generic arm's joints."""
+    from ..report.tables import PRISMATIC, REVOLUTE, joint_units
 
-    units = (REVOLUTE, REVOLUTE, PRISMATIC)  # the thesis arm (RRP), the only one tuned
+    return (REVOLUTE, REVOLUTE, PRISMATIC) if arm is None else joint_units(arm)
+
+
+def _evaluation(ev: Any, units: tuple[Any, ...]) -> dict[str, Any]:
+    from ..report.tables import metrics_json
+
     steady = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
     return {
         "cost": ev.cost,
         "costs": ev.costs.tolist(),
         "steady_max_abs_position_error": steady.tolist(),  # per joint, worst plant
-        "steady_max_abs_position_error_units": list(_POSITION_UNITS),
+        "steady_max_abs_position_error_units": [u.position for u in units],
         "within_limits": ev.within_limits,
         "metrics": [metrics_json(m, units) for m in ev.metrics],
     }
@@ -131,16 +148,39 @@ def _tune(args: argparse.Namespace) -> int:
     from ..sweep.tuning import tune_gains
     from ..thesis.parameters import ScaraParameters
 
+    if args.robot and args.urdf:
+        raise ParameterError("give --robot NAME or --urdf PATH, not both")
     if min(args.payload) < 0:
         raise ParameterError(f"--payload {min(args.payload):g}: every payload must be >= 0 kg")
     if min(args.mass_error) <= -1:
         raise ParameterError(f"--mass-error {min(args.mass_error):g}: every mass error must be > -1")
     variants = [(p, e) for p in args.payload for e in args.mass_error]
-    plants = [ScaraParameters().with_payload(p).with_mass_error(e) for p, e in variants]
+    nominal: Any = None
+    if args.robot or args.urdf:
+        from ..model.arms import arm_variant, load_arm
+        from ..sim.trajectory import ARM_MOTIONS
+
+        scenario = args.scenario or "sinusoid"
+        if scenario not in ARM_MOTIONS:
+            raise ParameterError(
+                f"--scenario {scenario} is the thesis arm's; for an arm: {', '.join(ARM_MOTIONS)}"
+            )
+        nominal = load_arm(args.robot or args.urdf)
+        plants: Any = [arm_variant(nominal, e, p) for p, e in variants]
+    else:
+        scenario = args.scenario or "thesis"
+        if scenario == "sinusoid":
+            raise ParameterError(
+                "--scenario sinusoid is for an arm (--robot/--urdf); the thesis arm: thesis, circle, p2p"
+            )
+        plants = [ScaraParameters().with_payload(p).with_mass_error(e) for p, e in variants]
+    units = _joint_units(nominal)
+    position = [u.position for u in units]
     with _executor(args.scheduler, args.workers) as executor:
         res = tune_gains(
-            args.scenario,
+            scenario,
             plants=plants,
+            nominal=nominal,
             budget=args.budget,
             duration=args.duration,
             seed=args.seed,
@@ -151,15 +191,16 @@ def _tune(args: argparse.Namespace) -> int:
     if args.json:
         point = {k: getattr(res, k).tolist() for k in ("omega", "zeta", "error_range")}
         out = {
-            "scenario": args.scenario,
+            "scenario": scenario,
+            **({} if nominal is None else {"robot": _robot_json(nominal)}),
             "plants": [{"payload": p, "mass_error": e} for p, e in variants],
             "duration": args.duration,
             "rollouts": res.rollouts,
             "history": res.history.tolist(),
             "gains": gains,
             **point,
-            "before": _evaluation(res.before),
-            "after": _evaluation(res.after),
+            "before": _evaluation(res.before, units),
+            "after": _evaluation(res.after, units),
             "units": {
                 "payload": "kg",
                 "mass_error": "-",
@@ -167,37 +208,65 @@ def _tune(args: argparse.Namespace) -> int:
                 "cost": "-",
                 "omega": "rad/s",
                 "zeta": "-",
-                "error_range": list(_POSITION_UNITS),
-                "gains": "G1-G6 scale errors in the joints' units to the universe [-]; G7-G9 the output",
+                "error_range": position,
+                "gains": (
+                    "G1-G6 scale errors in the joints' units to the universe [-]; G7-G9 the output"
+                    if nominal is None
+                    else "error and rate scale errors in the joints' units to the universe [-]; output "
+                    "scales the TSK output to the correction u [rad/s² or m/s² per joint]"
+                ),
             },
         }
+        if nominal is not None:
+            out["assumptions"] = {
+                "payload": "a point mass at the arm's last link",
+                "mass_error": "scales every link's mass and rotational inertia by 1 + value",
+                "error_scale": "1e-3 per joint in its unit (rad or m): the error that costs 1",
+            }
         print(finite_json(out))
         return 0
+    arm = "" if nominal is None else f" of {nominal.params.name} ({nominal.nv} joints)"
     on = "; ".join(f"payload {p:g} kg, mass error {e:g}" for p, e in variants)
-    head = f"fuzzy-ct gains tuned on {args.scenario} ({args.duration:g} s), {res.rollouts} rollouts"
+    head = f"fuzzy-ct gains{arm} tuned on {scenario} ({args.duration:g} s), {res.rollouts} rollouts"
     print(f"{head}; plants: {on}\n")
-    units = ", ".join(_POSITION_UNITS)
     print(
-        f"{'gains':<10}{'cost [-]':>10}   max|e| t≥1s per joint [{units}]    max|τ|/limit per joint [-]"
-        " (worst plant)"
+        f"{'gains':<10}{'cost [-]':>10}   max|e| t≥1s per joint [{', '.join(position)}]    max|τ|/limit "
+        "per joint [-] (worst plant)"
     )
     for label, ev in (("hand-set", res.before), ("tuned", res.after)):
         ratio = np.max([[j.max_abs_torque / j.effort_limit for j in m.joints] for m in ev.metrics], axis=0)
         err = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
         errs = "  ".join(f"{e:.3e}" if np.isfinite(e) else "n/a (< 1 s)" for e in err)
-        print(f"{label:<10}{ev.cost:>10.4g}   {errs:<36}{np.round(ratio, 3).tolist()}")
+        width = max(36, len(errs) + 2)  # the thesis arm's columns, wider for more joints
+        print(f"{label:<10}{ev.cost:>10.4g}   {errs:<{width}}{np.round(ratio, 3).tolist()}")
     print(
         f"\nω [rad/s] {np.round(res.omega, 2).tolist()}, ζ {np.round(res.zeta, 3).tolist()}, "
-        f"error range [rad, rad, m] {np.round(res.error_range, 5).tolist()}"
+        f"error range [{', '.join(position)}] {np.round(res.error_range, 5).tolist()}"
     )
-    print("\n# for a sweep spec (error = G1, G3, G5; rate = G2, G4, G6; output = G7-G9)\n[gains.tuned]")
+    if nominal is None:
+        print("\n# for a sweep spec (error = G1, G3, G5; rate = G2, G4, G6; output = G7-G9)\n[gains.tuned]")
+    else:
+        print(
+            f"\n# for a sweep spec of {nominal.params.name} (error, rate, output per joint 1..{nominal.nv})"
+        )
+        print("[gains.tuned]")
     for f, v in gains.items():
         print(f"{f} = {json.dumps(v)}")
     return 0
 
 
+def _robot_json(arm: Any) -> dict[str, Any]:
+    return {"name": arm.params.name, "urdf": arm.params.urdf, "joints": list(arm.joint_names)}
+
+
 def add_commands(sub: Any) -> None:
     """Add ``sweep`` and ``tune`` to the ``scara-pin`` subparsers ``sub``."""
+
+    def arm_options(p: argparse.ArgumentParser) -> None:
+        from ..model.arms import ROBOTS
+
+        p.add_argument("--robot", choices=tuple(ROBOTS), help="a named arm instead of the thesis arm")
+        p.add_argument("--urdf", metavar="PATH", help="any fixed-base arm's URDF instead of the thesis arm")
 
     def executors(p: argparse.ArgumentParser) -> None:
         p.add_argument(
@@ -213,9 +282,12 @@ def add_commands(sub: Any) -> None:
         description="Run every rollout of a sweep spec (TOML: a grid and/or a seeded sample over "
         "payload [kg], mass error [-], friction, gains G1-G9, scenarios) in chunks of batched "
         "rollouts, in-process, on local processes or on Dask; finished chunks are kept so a "
-        "killed sweep resumes. Errors in the table are per joint in [rad, rad, m].",
+        "killed sweep resumes. Errors in the table are per joint in [rad, rad, m]; with --robot or "
+        "--urdf (or robot/urdf in the spec's [sweep]) the rows are of that arm: its fuzzy-ct loop, "
+        "the joint sinusoid of `track --robot`, columns per joint 1..n in rad or m.",
     )
     swp.add_argument("spec", metavar="SPEC.toml", help="the sweep spec (see examples/payload_sweep.toml)")
+    arm_options(swp)
     executors(swp)
     swp.add_argument(
         "--out", metavar="FILE", help="write the table (.csv or .parquet); default: CSV on stdout"
@@ -228,17 +300,28 @@ def add_commands(sub: Any) -> None:
 
     tun = sub.add_parser(
         "tune",
-        help="tune the gains G1-G9 of the thesis loop (differential evolution)",
+        help="tune the gains G1-G9 of the thesis loop, or of any arm's (differential evolution)",
         description="Search bandwidth ω [rad/s], damping ζ [-] and error range [rad, rad, m] per "
         "joint (a one-to-one map onto G1-G9) by seeded differential evolution over the plant "
         "variants (every --payload × every --mass-error), minimising the error for t ≥ 1 s plus "
-        "an effort penalty; prints hand-set vs tuned and a [gains.tuned] block for sweep specs.",
+        "an effort penalty; prints hand-set vs tuned and a [gains.tuned] block for sweep specs. "
+        "With --robot NAME or --urdf PATH the arm's fuzzy-ct loop is tuned: 3n variables for n "
+        "joints, error ranges in rad or m per joint.",
+    )
+    arm_options(tun)
+    tun.add_argument(
+        "--scenario",
+        choices=("thesis", "circle", "p2p", "sinusoid"),
+        default=None,
+        help="desired motion (default thesis; for --robot/--urdf sinusoid, the motion of `track --robot`)",
     )
     tun.add_argument(
-        "--scenario", choices=("thesis", "circle", "p2p"), default="thesis", help="desired motion"
-    )
-    tun.add_argument(
-        "--payload", type=float, nargs="+", default=[0.0], metavar="KG", help="plant payload(s) [kg], >= 0"
+        "--payload",
+        type=float,
+        nargs="+",
+        default=[0.0],
+        metavar="KG",
+        help="plant payload(s) [kg], >= 0 (on m3; an arm: at its last link)",
     )
     tun.add_argument(
         "--mass-error",
@@ -246,11 +329,11 @@ def add_commands(sub: Any) -> None:
         nargs="+",
         default=[0.0],
         metavar="FRAC",
-        help="link mass error(s) [-]",
+        help="link mass error(s) [-] (m1, m2; an arm: every link's mass and inertia)",
     )
     tun.add_argument("--budget", type=int, default=2000, metavar="N", help="most rollouts to spend [-]")
     tun.add_argument("--duration", type=float, default=10.0, metavar="S", help="tuning horizon [s]")
-    tun.add_argument("--popsize", type=int, default=5, help="candidates per generation / 9 [-]")
+    tun.add_argument("--popsize", type=int, default=5, help="candidates per generation / 3n [-] (n joints)")
     tun.add_argument("--seed", type=int, default=0, help="optimiser seed")
     executors(tun)
     tun.add_argument("--json", action="store_true", help="print one JSON object")

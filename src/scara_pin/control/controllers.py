@@ -102,6 +102,10 @@ THESIS_ERROR_RANGE = (0.04, 0.04, 0.01)
 """Default error range of :meth:`FuzzyGains.from_bandwidth` for the thesis arm [rad, rad, m]
 (an assumption: the thesis gives no gains)."""
 
+ARM_ERROR_RANGE = 0.04
+"""Default error range of :meth:`FuzzyGains.from_bandwidth` per joint of any other arm [rad or m]
+(an assumption)."""
+
 
 @dataclass(frozen=True, init=False)
 class FuzzyGains:
@@ -187,7 +191,7 @@ class FuzzyGains:
         if not (k1 > 0 and k2 > 0):
             raise ParameterError(f"the FIS output must increase with both inputs at 0, slopes {k1}, {k2}")
         if joints is not None and error_range is THESIS_ERROR_RANGE:  # the default, for n joints
-            error_range = 0.04
+            error_range = ARM_ERROR_RANGE
         n = 3 if joints is None else joints
         if not (isinstance(n, int) and n >= 1):
             raise ParameterError(f"joints must be a positive integer, got {joints!r}")

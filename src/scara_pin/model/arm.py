@@ -167,6 +167,22 @@ class Arm:
         self._visual_builder = visual_model
         self._visual: Any = None
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Return the picklable state (for sweep and tuning workers).
+
+        The workspace, the thread pool and the visual model are left out and rebuilt on demand
+        (the visual model from ``urdf_text``).
+        """
+        transient = ("data", "_pool", "_choice", "_visual_builder", "_visual")
+        return {k: v for k, v in self.__dict__.items() if k not in transient}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.data = self.model.createData()
+        self._pool = self._choice = self._visual_builder = self._visual = None
+        for coefficients in (self._viscous, self._coulomb):
+            coefficients.setflags(write=False)
+
     def __repr__(self) -> str:
         src = str(self.urdf_path) if self.urdf_path is not None else type(self.params).__name__
         return f"{type(self).__name__}(nq={self.model.nq}, joints={list(self.joint_names)}, source={src!r})"

@@ -44,8 +44,10 @@ __all__ = [
     "ROBOTS",
     "ArmParameters",
     "RobotEntry",
+    "arm_variant",
     "load_arm",
     "robot_status",
+    "with_friction_scale",
     "with_mass_scale",
     "with_payload",
 ]
@@ -395,6 +397,61 @@ def with_mass_scale(arm: Arm, factor: float) -> Arm:
     return Arm(
         model, params, arm.urdf_text, arm.urdf_path, arm.friction_coefficients, lambda: arm.visual_model
     )
+
+
+def arm_variant(
+    arm: Arm,
+    mass_error: float = 0.0,
+    payload: float = 0.0,
+    frame: str | None = None,
+    *,
+    viscous_scale: float = 1.0,
+    coulomb_scale: float = 1.0,
+) -> Arm:
+    """Return a plant off a generic arm: link masses, a payload, friction (in this order).
+
+    Every body's mass and rotational inertia × (1 + ``mass_error``) (:func:`with_mass_scale`),
+    then a point mass ``payload`` [kg] at ``frame`` (default: the last link;
+    :func:`with_payload`, skipped for 0), then the friction of every joint scaled
+    (:func:`with_friction_scale`, skipped for factors 1). The defaults give a copy of ``arm``.
+    ``scara-pin track --robot``, sweeps and tuning of a generic arm build their plants here.
+
+    Raises
+    ------
+    ParameterError
+        For a mass factor 1 + ``mass_error`` <= 0, a negative payload or friction factor, an
+        unknown frame, or an arm that is not generic.
+    """
+    plant = with_mass_scale(arm, 1.0 + mass_error)
+    if payload != 0.0:
+        plant = with_payload(plant, payload, frame)
+    if viscous_scale != 1.0 or coulomb_scale != 1.0:
+        plant = with_friction_scale(plant, viscous_scale, coulomb_scale)
+    return plant
+
+
+def with_friction_scale(arm: Arm, viscous: float = 1.0, coulomb: float = 1.0) -> Arm:
+    """Return a copy of a generic arm with its viscous and dry friction of every joint scaled.
+
+    ``viscous`` multiplies F_v and ``coulomb`` F_c (:attr:`Arm.friction_coefficients`) of every
+    joint; 1 keeps them. An arm whose URDF gives no friction has none to scale (0 stays 0).
+
+    Raises
+    ------
+    ParameterError
+        If a factor is not a finite number >= 0, or ``arm`` is not a generic arm (the thesis
+        arm's friction is in :class:`ScaraParameters`).
+    """
+    if not isinstance(arm.params, ArmParameters):
+        raise ParameterError(
+            "with_friction_scale takes a generic arm; for the thesis arm scale ScaraParameters' friction"
+        )
+    for what, factor in (("viscous", viscous), ("coulomb", coulomb)):
+        if not (isinstance(factor, int | float) and math.isfinite(factor) and factor >= 0.0):
+            raise ParameterError(f"the {what} friction factor must be a number >= 0, got {factor!r}")
+    fv, fc = (float(f) * x for f, x in zip((viscous, coulomb), arm.friction_coefficients, strict=True))
+    params = replace(arm.params, viscous=tuple(fv.tolist()), coulomb=tuple(fc.tolist()))
+    return Arm(pin.Model(arm.model), params, arm.urdf_text, arm.urdf_path, (fv, fc), lambda: arm.visual_model)
 
 
 @cache

@@ -14,7 +14,9 @@ time derivatives.
 - :class:`QuinticTrajectory` — a rest-to-rest quintic point-to-point move (any n);
 - :class:`JointSinusoid` — q_i = c_i + A_i sin(ω_i t) for any n (a generic arm's default);
 - :class:`ArmCircle` — a Cartesian circle of any arm's frame through Pinocchio closed-loop
-  differential IK (CLIK).
+  differential IK (CLIK);
+- :func:`arm_motion` — the desired motions of a generic arm by name (:data:`ARM_MOTIONS`, the
+  ones of ``scara-pin track --robot`` and of sweeps of a generic arm).
 """
 
 from __future__ import annotations
@@ -33,12 +35,16 @@ from ..thesis import closed_form as cf
 from ..thesis.parameters import ScaraParameters
 
 __all__ = [
+    "ARM_AMPLITUDE",
+    "ARM_FREQUENCY",
+    "ARM_MOTIONS",
     "ArmCircle",
     "CircleTrajectory",
     "JointSinusoid",
     "QuinticTrajectory",
     "ThesisTrajectory",
     "Trajectory",
+    "arm_motion",
     "scenario",
 ]
 
@@ -439,3 +445,54 @@ class ArmCircle(Trajectory):
             "damping": self.damping,
             "ik_error": self.ik_error,
         }
+
+
+ARM_MOTIONS = ("sinusoid", "p2p", "circle")
+"""Desired motions of a generic arm (:func:`arm_motion`)."""
+ARM_AMPLITUDE = 0.2
+"""Default amplitude of :func:`arm_motion` [rad or m per joint; circle radius in m] (an assumption)."""
+ARM_FREQUENCY = 1.0
+"""Default frequency of :func:`arm_motion` [rad/s] (an assumption)."""
+
+
+def arm_motion(
+    arm: Arm,
+    motion: str = "sinusoid",
+    amplitude: float = ARM_AMPLITUDE,
+    frequency: float = ARM_FREQUENCY,
+    *,
+    frame: str | None = None,
+    duration: float = 10.0,
+) -> Trajectory:
+    """Return a desired motion of a generic arm around its home configuration.
+
+    ``"sinusoid"``: :meth:`JointSinusoid.around` the home configuration (amplitude in [rad or
+    m] per joint, ``frequency`` in [rad/s]); ``"p2p"``: a :class:`QuinticTrajectory` from home
+    to home + ``amplitude`` per joint (2 s move); ``"circle"``: an :class:`ArmCircle` of
+    ``frame`` (default: the arm's last link) of radius ``amplitude`` [m] and rate
+    ``frequency``, stored for ``duration`` [s]. The home configuration is
+    ``arm.params.home`` (an assumption of the registry, or the middle of the joint limits).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown motion, or a sinusoid or move that leaves the joint limits.
+    """
+    import pinocchio as pin
+
+    if motion not in ARM_MOTIONS:
+        raise ParameterError(f"unknown motion {motion!r} of an arm; choose {', '.join(ARM_MOTIONS)}")
+    home = np.asarray(getattr(arm.params, "home", ()) or np.zeros(arm.nv), dtype=np.float64)
+    if motion == "circle":
+        link = frame or [f.name for f in arm.model.frames if f.type == pin.FrameType.BODY][-1]
+        return ArmCircle(arm, link, radius=amplitude, omega=frequency, duration=duration)
+    lo, hi = arm.position_limits
+    reach = np.stack([home - abs(amplitude), home + abs(amplitude)])  # the motion's extremes
+    if np.any(reach < lo) or np.any(reach > hi):
+        name = getattr(arm.params, "name", "the arm")
+        raise ParameterError(
+            f"the desired motion leaves the joint limits of {name}: lower the amplitude {amplitude:g}"
+        )
+    if motion == "sinusoid":
+        return JointSinusoid.around(home, amplitude, frequency)
+    return QuinticTrajectory(start=tuple(home), goal=tuple(home + amplitude), move_time=2.0)

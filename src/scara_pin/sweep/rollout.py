@@ -8,25 +8,31 @@ returns the output columns in the chunk's row order. Metrics are per robot and b
 whatever the batch size or the Pinocchio thread count (tested), so a row's result does not
 depend on which chunk or worker ran it. :func:`rollouts` is the same batch run for explicit
 plants and gains (used by :mod:`scara_pin.sweep.tuning`).
+
+A spec of a generic arm (``robot`` / ``urdf``) runs the same loop with that arm as the
+controller's model, plants from :func:`scara_pin.model.arms.arm_variant`, gains for its n
+joints, and returns :func:`output_columns` of n joints.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..control.controllers import FuzzyComputedTorque, FuzzyGains
-from ..core.exceptions import ScaraPinError, SweepError
+from ..control.controllers import ARM_ERROR_RANGE, FuzzyComputedTorque, FuzzyGains
+from ..core.exceptions import ParameterError, ScaraPinError, SweepError
+from ..model.arm import Arm
+from ..model.arms import arm_variant
 from ..sim.batch import BatchResult, Record, simulate_batch
-from ..sim.trajectory import Trajectory, scenario
+from ..sim.trajectory import Trajectory, arm_motion, scenario
 from ..thesis.parameters import ScaraParameters
 from ..thesis.robot import Robot, load_robot
 from .spec import SweepSpec
-from .variables import BANDWIDTH_DEFAULTS, BANDWIDTH_VARIABLES, DIRECT_GAINS, Value
+from .variables import BANDWIDTH_DEFAULTS, DIRECT_GAINS, PLANT_VARIABLES, Value, bandwidth_variables
 
 __all__ = [
     "METRICS",
@@ -35,7 +41,9 @@ __all__ = [
     "SweepError",
     "describe_row",
     "empty_outputs",
+    "output_columns",
     "rollouts",
+    "row_arm_plant",
     "row_gains",
     "row_plant",
     "run_chunk",
@@ -59,15 +67,35 @@ OUTPUT_COLUMNS: tuple[str, ...] = (
     "saturated",
     "diverged",
 )
-"""Columns a chunk returns: the gains G1-G9 used, per-joint metrics (SI units), and summaries:
-``max_error`` / ``steady_max_error`` (largest over joints, whole run / t ≥ 1 s), ``saturated``
-(some joint reached its effort limit), ``diverged``."""
+"""Columns a chunk of the thesis arm returns: the gains G1-G9 used, per-joint metrics (SI units),
+and summaries: ``max_error`` / ``steady_max_error`` (largest over joints, whole run / t ≥ 1 s),
+``saturated`` (some joint reached its effort limit), ``diverged``."""
+
+_GAIN_FIELDS = ("error", "rate", "output")
 
 
-def empty_outputs(n: int) -> dict[str, NDArray[Any]]:
-    """Return zeroed :data:`OUTPUT_COLUMNS` for ``n`` rows (bool flags, float64 otherwise)."""
+def output_columns(joints: int | None = None) -> tuple[str, ...]:
+    """Return the output columns of an arm of ``joints`` joints (``None``: the thesis arm's).
+
+    A generic arm's are ``error_gain_K``, ``rate_gain_K``, ``output_gain_K`` (the
+    :class:`FuzzyGains` used, per joint K = 1..n), ``<metric>_K`` and the summaries of
+    :data:`OUTPUT_COLUMNS`.
+    """
+    if joints is None:
+        return OUTPUT_COLUMNS
+    ks = range(1, joints + 1)
+    return (
+        *(f"{f}_gain_{j}" for f in _GAIN_FIELDS for j in ks),
+        *(f"{m}_{j}" for m in METRICS for j in ks),
+        *OUTPUT_COLUMNS[-4:],
+    )
+
+
+def empty_outputs(n: int, joints: int | None = None) -> dict[str, NDArray[Any]]:
+    """Return zeroed :func:`output_columns` for ``n`` rows (bool flags, float64 otherwise)."""
     return {
-        c: np.zeros(n, dtype=bool if c in ("saturated", "diverged") else np.float64) for c in OUTPUT_COLUMNS
+        c: np.zeros(n, dtype=bool if c in ("saturated", "diverged") else np.float64)
+        for c in output_columns(joints)
     }
 
 
@@ -94,31 +122,61 @@ def row_plant(row: Mapping[str, Value]) -> ScaraParameters:
     return replace(p, **friction)
 
 
-def row_gains(row: Mapping[str, Value], gain_sets: Mapping[str, FuzzyGains]) -> FuzzyGains:
-    """Return the gains G1-G9 of one row, ``(3,)`` each.
+def row_arm_plant(row: Mapping[str, Value], nominal: Arm) -> Arm:
+    """Return the plant of one row of a generic arm (:func:`~scara_pin.model.arms.arm_variant`).
+
+    Raises
+    ------
+    ParameterError
+        For values giving an invalid plant (e.g. a mass error <= -1 or a negative payload).
+    """
+    return arm_variant(
+        nominal,
+        float(row.get("mass_error", 0.0)),
+        float(row.get("payload", 0.0)),
+        viscous_scale=float(row.get("viscous_scale", 1.0)),
+        coulomb_scale=float(row.get("coulomb_scale", 1.0)),
+    )
+
+
+def _bandwidth(joints: int | None, **kw: Any) -> FuzzyGains:
+    """Return :meth:`FuzzyGains.from_bandwidth` for the thesis arm (``None``) or ``joints`` joints."""
+    return (
+        FuzzyGains.from_bandwidth(**kw) if joints is None else FuzzyGains.from_bandwidth(**kw, joints=joints)
+    )
+
+
+def row_gains(
+    row: Mapping[str, Value], gain_sets: Mapping[str, FuzzyGains], joints: int | None = None
+) -> FuzzyGains:
+    """Return the gains of one row, ``(n,)`` each (G1-G9 for the thesis arm, ``joints=None``).
 
     A named set (``gains``), else :meth:`FuzzyGains.from_bandwidth` of the bandwidth
-    variables (defaults for unset joints); then ``G1``..``G9`` override single gains.
+    variables (defaults for unset joints: ω = 25 rad/s, ζ = 1, the thesis arm's error range or
+    :data:`~scara_pin.control.controllers.ARM_ERROR_RANGE` per joint of a generic arm); then
+    ``G1``..``G9`` override single gains (thesis arm).
 
     Raises
     ------
     ParameterError
         For values giving invalid gains (e.g. a negative bandwidth).
     """
-    if any(k in row for k in BANDWIDTH_VARIABLES):
+    n = 3 if joints is None else joints
+    defaults = BANDWIDTH_DEFAULTS if joints is None else BANDWIDTH_DEFAULTS | {"error_range": ARM_ERROR_RANGE}
+    if any(k in row for k in bandwidth_variables(joints)):
         kw: dict[str, Any] = {}
         for v in ("omega", "zeta", "error_range"):
-            per = np.array(np.broadcast_to(np.asarray(BANDWIDTH_DEFAULTS[v], dtype=np.float64), (3,)))
+            per = np.array(np.broadcast_to(np.asarray(defaults[v], dtype=np.float64), (n,)))
             if v in row:
                 per[:] = float(row[v])
-            for j in range(3):
+            for j in range(n):
                 per[j] = float(row.get(f"{v}{j + 1}", per[j]))
             kw[v] = per
-        base = FuzzyGains.from_bandwidth(**kw)
+        base = _bandwidth(joints, **kw)
     else:
         name = str(row.get("gains", "default"))
-        base = FuzzyGains.from_bandwidth() if name == "default" else gain_sets[name]
-    parts = {f: np.array(getattr(base, f), dtype=np.float64) for f in ("error", "rate", "output")}
+        base = _bandwidth(joints) if name == "default" else gain_sets[name]
+    parts = {f: np.array(getattr(base, f), dtype=np.float64) for f in _GAIN_FIELDS}
     for g, (f, j) in DIRECT_GAINS.items():
         if g in row:
             parts[f][j] = float(row[g])
@@ -126,18 +184,18 @@ def row_gains(row: Mapping[str, Value], gain_sets: Mapping[str, FuzzyGains]) -> 
 
 
 def stack_gains(gains: Sequence[FuzzyGains]) -> FuzzyGains:
-    """Return per-robot gains ``(B, 3)`` from B gain sets ``(3,)``."""
-    return FuzzyGains(*(np.stack([getattr(g, f) for g in gains]) for f in ("error", "rate", "output")))
+    """Return per-robot gains ``(B, n)`` from B gain sets ``(n,)``."""
+    return FuzzyGains(*(np.stack([getattr(g, f) for g in gains]) for f in _GAIN_FIELDS))
 
 
 def rollouts(
-    plants: Sequence[ScaraParameters],
+    plants: Sequence[ScaraParameters] | Sequence[Arm],
     gains: FuzzyGains,
     trajectory: Trajectory,
     duration: float,
     dt: float = 1e-3,
     *,
-    nominal: ScaraParameters | None = None,
+    nominal: ScaraParameters | Arm | None = None,
     threads: int | None = None,
     record: Record = "metrics",
 ) -> BatchResult:
@@ -145,30 +203,54 @@ def rollouts(
 
     Parameters
     ----------
-    plants : sequence of ScaraParameters
-        One plant per robot (equal parameters share one Pinocchio model and dynamics call).
+    plants : sequence of ScaraParameters, or of Arm
+        One plant per robot (equal parameters share one Pinocchio model and dynamics call):
+        thesis-arm parameters, or arms of ``nominal``'s joints when ``nominal`` is an arm.
     gains : FuzzyGains
-        ``(B, 3)`` (or ``(3,)``, shared) gains G1-G9 of :class:`FuzzyComputedTorque`.
+        ``(B, n)`` (or ``(n,)``, shared) gains of :class:`FuzzyComputedTorque` (G1-G9 for the
+        thesis arm).
     trajectory : Trajectory
         Desired motion.
     duration, dt : float
         Simulated time and step in [s].
-    nominal : ScaraParameters, optional
-        The controller's model of the arm (default: ``ScaraParameters()``).
+    nominal : ScaraParameters or Arm, optional
+        The controller's model of the arm (default: ``ScaraParameters()``, the thesis arm).
     threads : int, optional
-        Pinocchio threads per batched dynamics call (default: the :class:`Robot` default); 1
-        in worker processes avoids oversubscribing the cores. Results do not depend on it.
+        Pinocchio threads per batched dynamics call (default: the :class:`Robot` default; for
+        arm plants it is set on them); 1 in worker processes avoids oversubscribing the
+        cores. Results do not depend on it.
     record : {"metrics", "decimated", "full"}
         What :func:`~scara_pin.sim.batch.simulate_batch` keeps besides the metrics.
+
+    Raises
+    ------
+    ParameterError
+        If ``nominal`` is an arm and a plant is not an arm of its joints, or the reverse.
     """
+    if isinstance(nominal, Arm):
+        arms = [p for p in plants if isinstance(p, Arm) and p.nv == nominal.nv]
+        if len(arms) != len(plants):
+            raise ParameterError(
+                f"with an arm as nominal, every plant must be an Arm of its {nominal.nv} joints "
+                "(e.g. scara_pin.model.arms.arm_variant(nominal, payload=1.0))"
+            )
+        for arm in arms:
+            arm.threads = threads or arm.threads
+        controller = FuzzyComputedTorque(nominal, gains)
+        return simulate_batch(arms, controller, trajectory, duration, dt, record=record, on_divergence="mark")
+    params = [p for p in plants if isinstance(p, ScaraParameters)]
+    if len(params) != len(plants):
+        raise ParameterError(
+            "plants of the thesis arm are ScaraParameters; for arm plants give nominal=the arm"
+        )
     robots: dict[ScaraParameters, Robot] = {}
-    for p in plants:
+    for p in params:
         if p not in robots:
             robots[p] = load_robot(params=p)
             robots[p].threads = threads or robots[p].threads
     controller = FuzzyComputedTorque(load_robot(params=nominal or ScaraParameters()), gains)
     return simulate_batch(
-        [robots[p] for p in plants], controller, trajectory, duration, dt, record=record, on_divergence="mark"
+        [robots[p] for p in params], controller, trajectory, duration, dt, record=record, on_divergence="mark"
     )
 
 
@@ -183,7 +265,7 @@ class ChunkTask:
 
 
 def run_chunk(task: ChunkTask) -> dict[str, NDArray[Any]]:
-    """Run one chunk; return ``rows`` (its row numbers) and :data:`OUTPUT_COLUMNS`, in chunk order.
+    """Run one chunk; return ``rows`` (its row numbers) and :func:`output_columns`, in chunk order.
 
     Raises
     ------
@@ -192,36 +274,57 @@ def run_chunk(task: ChunkTask) -> dict[str, NDArray[Any]]:
         diverge are not errors: their errors are ``inf`` and ``diverged`` is True.
     """
     spec, n = task.spec, task.rows.size
+    joints = spec.joints
+    nominal = None if joints is None else spec.nominal()
     rows = [{k: v[i].item() for k, v in task.inputs.items()} for i in range(n)]
     sets = dict(spec.gain_sets)
+    arm_plants: dict[tuple[Value | None, ...], Arm] = {}  # rows of one plant share one arm
+
+    def plant_of(row: Mapping[str, Value]) -> ScaraParameters | Arm:
+        if nominal is None:
+            return row_plant(row)
+        key = tuple(row.get(k) for k in PLANT_VARIABLES)
+        if key not in arm_plants:
+            arm_plants[key] = row_arm_plant(row, nominal)
+        return arm_plants[key]
+
     plants, gains, failed = [], [], []
     for r, row in zip(task.rows.tolist(), rows, strict=True):
         try:
-            plants.append(row_plant(row))
-            gains.append(row_gains(row, sets))
+            plants.append(plant_of(row))
+            gains.append(row_gains(row, sets, joints))
         except ScaraPinError as e:
             failed.append((r, row, f"{type(e).__name__}: {e}"))
     if failed:
         numbers, inputs, reasons = zip(*failed, strict=True)
         text = "; ".join(f"{describe_row(r, row)}: {why}" for r, row, why in failed)
         raise SweepError(text, numbers, inputs, reasons)
-    out = {"rows": task.rows} | empty_outputs(n)
-    for g, (f, j) in DIRECT_GAINS.items():
-        out[g] = np.array([getattr(x, f)[j] for x in gains])
+    out = {"rows": task.rows} | empty_outputs(n, joints)
+    if joints is None:
+        for g, (f, j) in DIRECT_GAINS.items():
+            out[g] = np.array([getattr(x, f)[j] for x in gains])
+    else:
+        for f in _GAIN_FIELDS:
+            for j in range(joints):
+                out[f"{f}_gain_{j + 1}"] = np.array([getattr(x, f)[j] for x in gains])
     names = [str(row.get("scenario", spec.scenario)) for row in rows]
     for name in dict.fromkeys(names):
         idx = np.array([i for i, s in enumerate(names) if s == name], dtype=np.intp)
-        trajectory = scenario(name, ScaraParameters())
+        if nominal is None:
+            trajectory = scenario(name, ScaraParameters())
+        else:
+            trajectory = arm_motion(nominal, name, duration=spec.duration)
         m = rollouts(
-            [plants[i] for i in idx],
+            cast(Any, [plants[i] for i in idx]),
             stack_gains([gains[i] for i in idx]),
             trajectory,
             spec.duration,
             spec.dt,
+            nominal=nominal,
             threads=task.threads,
         ).metrics
         for metric in METRICS:
-            for j in range(3):
+            for j in range(joints or 3):
                 out[f"{metric}_{j + 1}"][idx] = getattr(m, metric)[:, j]
         out["max_error"][idx] = m.max_abs_position_error.max(axis=1)
         out["steady_max_error"][idx] = m.steady_max_abs_position_error.max(axis=1)

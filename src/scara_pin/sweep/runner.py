@@ -130,14 +130,15 @@ def run_sweep(
     Returns
     -------
     SweepTable
-        Columns ``row``, the spec's variables, then :data:`OUTPUT_COLUMNS`.
+        Columns ``row``, the spec's variables, then :data:`OUTPUT_COLUMNS` (a generic arm's:
+        :func:`~scara_pin.sweep.rollout.output_columns` of its n joints).
 
     Raises
     ------
     SweepSpecError
         For an invalid spec or spec file.
     SweepStoreError
-        If ``store`` belongs to another sweep, or another process is writing it.
+        If ``store`` belongs to another sweep or another arm, or another process is writing it.
     SweepError
         After every chunk has been tried, if some failed: it names each failing row and its
         inputs (``rows``, ``inputs``); the finished chunks are in the store.
@@ -206,4 +207,4 @@ def _run(
     if failures:
         n_done = sum(chunks[k].size for k in finished)
         raise _failure(failures, chunks, variables, n_done, store) from failures[0][1]
-    return assemble(inputs, finished)
+    return assemble(inputs, finished, spec.joints)

@@ -3,8 +3,13 @@
 A :class:`SweepSpec` names *variables* and their values. Every row of the sweep is one rollout
 of the thesis loop (:class:`~scara_pin.control.controllers.FuzzyComputedTorque`, controller model the
 nominal :class:`~scara_pin.thesis.parameters.ScaraParameters`) on a plant and with gains set by the
-row's variables. Rows are the Cartesian product of the grid axes (in declaration order, the
-last axis varying fastest) times the random sample (inner loop: every grid point sees the same
+row's variables. A spec may name another arm instead (``robot = "ur5"`` or ``urdf = "arm.urdf"``
+in ``[sweep]``, as ``scara-pin sweep --robot`` / ``--urdf`` does): the controller's model is then
+that arm as loaded (:func:`scara_pin.model.arms.load_arm`), the plants its variants
+(:func:`scara_pin.model.arms.arm_variant`), the motion one of
+:func:`scara_pin.sim.trajectory.arm_motion` (default the joint sinusoid of ``track --robot``).
+Rows are the Cartesian product of the grid axes (in declaration order, the last axis varying
+fastest) times the random sample (inner loop: every grid point sees the same
 samples, i.e. common random numbers). Variables not in a row keep their defaults.
 
 The variables, their units and the random distributions: :mod:`scara_pin.sweep.variables`.
@@ -19,6 +24,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cache
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -27,18 +33,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..control.controllers import FuzzyComputedTorque, FuzzyGains
-from ..core.exceptions import MissingDependencyError, ParameterError
+from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError
 from ..core.limits import check_limit, check_steps
+from ..model.arm import Arm
+from ..model.arms import load_arm, with_mass_scale
+from ..sim.trajectory import ARM_MOTIONS, arm_motion
 from ..sim.trajectory import scenario as make_scenario
 from .variables import (
     BANDWIDTH_DEFAULTS,
-    BANDWIDTH_VARIABLES,
     CATEGORICAL_VARIABLES,
     PLANT_VARIABLES,
+    THESIS_ONLY,
     Columns,
     Sample,
     SweepSpecError,
     Value,
+    bandwidth_variables,
     check_int,
     check_name,
     check_value,
@@ -47,25 +57,39 @@ from .variables import (
 __all__ = ["SweepSpec", "load_spec"]
 
 _SWEEP_KEYS = ("scenario", "duration", "dt", "chunk_size")
+_ARM_KEYS = ("robot", "urdf")
+"""``[sweep]`` keys naming a generic arm (at most one; absent: the thesis arm)."""
 _PERIOD = FuzzyComputedTorque.period
 """Sampling period of the thesis loop in [s] (1 kHz): dt must divide it."""
 
 
-def _gain_set(name: str, d: object) -> FuzzyGains:
+@cache
+def _loaded(source: str) -> Arm:
+    """Return the arm ``source`` (a name of :data:`scara_pin.model.arms.ROBOTS` or a URDF), loaded once."""
+    return load_arm(source)
+
+
+def _gain_set(name: str, d: object, joints: int | None) -> FuzzyGains:
     where = f"gains.{name}"
+    n = 3 if joints is None else joints
     if isinstance(d, FuzzyGains):
-        if any(np.shape(getattr(d, f)) != (3,) for f in ("error", "rate", "output")):
-            raise SweepSpecError(f"{where}: a gain set has one gain per joint, shape (3,), not a batch")
+        if any(np.shape(getattr(d, f)) != (n,) for f in ("error", "rate", "output")):
+            raise SweepSpecError(f"{where}: a gain set has one gain per joint, shape ({n},), not a batch")
         return d
     if not isinstance(d, Mapping) or not d:
         raise SweepSpecError(f"{where}: give error/rate/output or omega/zeta/error_range, got {d!r}")
     keys = set(d)
     try:
         if keys == {"error", "rate", "output"}:
-            return FuzzyGains(d["error"], d["rate"], d["output"])
+            gains = FuzzyGains(d["error"], d["rate"], d["output"])
+            if gains.joints != n:
+                raise SweepSpecError(f"{where}: give {n} values per gain (one per joint), got {gains.joints}")
+            return gains
         if keys <= set(BANDWIDTH_DEFAULTS):
             kw: dict[str, Any] = {k: np.asarray(v, dtype=np.float64) for k, v in d.items()}
-            return FuzzyGains.from_bandwidth(**kw)
+            if joints is None:
+                return FuzzyGains.from_bandwidth(**kw)
+            return FuzzyGains.from_bandwidth(**kw, joints=joints)
     except (ParameterError, TypeError, ValueError) as e:
         raise SweepSpecError(f"{where}: {e}") from e
     raise SweepSpecError(
@@ -86,12 +110,16 @@ class SweepSpec:
         Seeded random variables, crossed with the grid.
     gain_sets : mapping, optional
         Name → :class:`FuzzyGains` (or its TOML form), selectable with the ``gains`` variable.
-    scenario : str
-        Trajectory of rows without a ``scenario`` variable.
+    scenario : str, optional
+        Trajectory of rows without a ``scenario`` variable (default ``"thesis"``, or
+        ``"sinusoid"`` for a generic arm).
     duration, dt : float
         Simulated time and step of every rollout in [s].
     chunk_size : int
         Rows per chunk; a chunk is one unit of work (one :func:`simulate_batch` per scenario).
+    robot, urdf : str, optional
+        A generic arm instead of the thesis arm: a name of :data:`scara_pin.model.arms.ROBOTS`
+        or a URDF file (at most one of them). It is loaded when the spec is built.
     """
 
     grid: tuple[tuple[str, tuple[Value, ...]], ...]
@@ -101,6 +129,8 @@ class SweepSpec:
     duration: float
     dt: float
     chunk_size: int
+    robot: str | None
+    urdf: str | None
 
     def __init__(
         self,
@@ -108,18 +138,37 @@ class SweepSpec:
         sample: Sample | None = None,
         gain_sets: Mapping[str, object] | None = None,
         *,
-        scenario: str = "thesis",
+        scenario: str | None = None,
         duration: float = 10.0,
         dt: float = 1e-3,
         chunk_size: int = 250,
+        robot: str | None = None,
+        urdf: str | None = None,
     ) -> None:
+        for key, given in (("robot", robot), ("urdf", urdf)):
+            if given is not None and not (isinstance(given, str) and given):
+                raise SweepSpecError(
+                    f"sweep.{key} must be a robot name or a URDF path (a string), got {given!r}"
+                )
+            object.__setattr__(self, key, given)
+        if robot is not None and urdf is not None:
+            raise SweepSpecError(
+                f"the spec names robot = {robot!r} and urdf = {urdf!r}: give one arm, not both"
+            )
+        if self.source is not None:
+            try:
+                _loaded(self.source)
+            except ScaraPinError as e:
+                raise SweepSpecError(f"sweep.{'robot' if robot else 'urdf'} {self.source!r}: {e}") from e
+        if scenario is None:
+            scenario = "thesis" if self.source is None else "sinusoid"
         axes = []
         for k, vals in (grid or {}).items():
             seq = vals if isinstance(vals, (list, tuple)) else [vals]
             if not seq:
                 raise SweepSpecError(f"grid.{k}: empty list of values; give at least one or drop the axis")
             axes.append((check_name(k, "grid"), tuple(check_value(k, v, f"grid.{k}") for v in seq)))
-        sets = tuple((str(k), _gain_set(str(k), v)) for k, v in (gain_sets or {}).items())
+        sets = tuple((str(k), _gain_set(str(k), v, self.joints)) for k, v in (gain_sets or {}).items())
         if any(k == "default" for k, _ in sets):
             raise SweepSpecError("gains.default is built in (the hand-set gains); name your set otherwise")
         for field, value in (("grid", axes), ("gain_sets", sets)):
@@ -143,10 +192,12 @@ class SweepSpec:
         twice = sorted({k for k in names if names.count(k) > 1})
         if twice:
             raise SweepSpecError(f"variables given twice (grid and sample?): {', '.join(twice)}")
+        self._arm_checked(names)
+        n = self.joints or 3
         for a in ("omega", "zeta"):
-            if a in names and any(f"{a}{j}" in names for j in (1, 2, 3)):
-                raise SweepSpecError(f"give {a} (all joints) or {a}1..{a}3, not both")
-        if "gains" in names and set(names) & set(BANDWIDTH_VARIABLES):
+            if a in names and any(f"{a}{j}" in names for j in range(1, n + 1)):
+                raise SweepSpecError(f"give {a} (all joints) or {a}1..{a}{n}, not both")
+        if "gains" in names and set(names) & set(bandwidth_variables(self.joints)):
             raise SweepSpecError(
                 "the gains variable (a named set) cannot be combined with omega/zeta/error_range"
             )
@@ -179,12 +230,59 @@ class SweepSpec:
         steps = self.duration / self.dt
         check_steps(steps, f"sweep.duration {self.duration:g} s at dt = {self.dt:g} s")
 
-    @staticmethod
-    def _scenario_checked(name: str) -> None:
-        try:
-            make_scenario(name)
-        except ParameterError as e:
-            raise SweepSpecError(f"sweep scenario: {e}") from e
+    def _arm_checked(self, names: list[str]) -> None:
+        """Refuse variables the arm does not have: thesis-only ones, joints past its n."""
+        arm = "the thesis arm" if self.source is None else f"the arm {self.source!r}"
+        if self.source is not None and set(names) & set(THESIS_ONLY):
+            bad = ", ".join(k for k in names if k in THESIS_ONLY)
+            raise SweepSpecError(
+                f"{bad}: the masses m1-m3 and gains G1-G9 are the thesis arm's; for {arm} sweep "
+                "mass_error, payload, omega/zeta/error_range per joint, or [gains.NAME] sets"
+            )
+        allowed = set(bandwidth_variables(self.joints))
+        for k in names:
+            if k not in allowed and k.rstrip("0123456789") in ("omega", "zeta", "error_range"):
+                n = self.joints or 3
+                raise SweepSpecError(f"{k}: {arm} has {n} joints, so its per-joint variables end in 1..{n}")
+
+    @property
+    def source(self) -> str | None:
+        """The generic arm (``robot`` or ``urdf``), or ``None`` for the thesis arm."""
+        return self.robot if self.robot is not None else self.urdf
+
+    @property
+    def joints(self) -> int | None:
+        """Number of joints n of the generic arm, or ``None`` for the thesis arm (3 joints)."""
+        return None if self.source is None else _loaded(self.source).nv
+
+    def nominal(self) -> Arm:
+        """Return the generic arm as loaded, a fresh copy (the controller's model of every row).
+
+        Raises
+        ------
+        SweepSpecError
+            For a spec of the thesis arm (its rollouts build :class:`ScaraParameters` plants).
+        """
+        if self.source is None:
+            raise SweepSpecError("this spec is of the thesis arm: it names no robot or urdf")
+        return with_mass_scale(_loaded(self.source), 1.0)
+
+    def _scenario_checked(self, name: str) -> None:
+        if self.source is None:
+            try:
+                make_scenario(name)
+            except ParameterError as e:
+                raise SweepSpecError(f"sweep scenario: {e}") from e
+            return
+        if name not in ARM_MOTIONS:
+            raise SweepSpecError(
+                f"sweep scenario: unknown motion {name!r} of an arm; choose {', '.join(ARM_MOTIONS)}"
+            )
+        if name != "circle":  # the circle is built per chunk: its IK runs over the whole duration
+            try:
+                arm_motion(_loaded(self.source), name)
+            except ParameterError as e:
+                raise SweepSpecError(f"sweep scenario {name!r}: {e}") from e
 
     @property
     def variables(self) -> tuple[str, ...]:
@@ -227,7 +325,8 @@ class SweepSpec:
     def to_dict(self) -> dict[str, Any]:
         """JSON/TOML-ready canonical form (gain sets as G1-G9 lists); ``from_dict`` inverts it."""
         out: dict[str, Any] = {
-            "sweep": {k: getattr(self, k) for k in _SWEEP_KEYS},
+            "sweep": {k: getattr(self, k) for k in _SWEEP_KEYS}
+            | {k: getattr(self, k) for k in _ARM_KEYS if getattr(self, k) is not None},
             "grid": {k: list(v) for k, v in self.grid},
         }
         if self.sample is not None:
@@ -257,9 +356,10 @@ class SweepSpec:
         for k, t in tables.items():
             if not isinstance(t, Mapping):
                 raise SweepSpecError(f"[{k}] must be a table, got {t!r}")
-        bad = set(tables["sweep"]) - set(_SWEEP_KEYS)
+        bad = set(tables["sweep"]) - set(_SWEEP_KEYS) - set(_ARM_KEYS)
         if bad:
-            raise SweepSpecError(f"unknown [sweep] key(s) {sorted(bad)}; valid: {', '.join(_SWEEP_KEYS)}")
+            valid = ", ".join((*_SWEEP_KEYS, *_ARM_KEYS))
+            raise SweepSpecError(f"unknown [sweep] key(s) {sorted(bad)}; valid: {valid}")
         sample = None
         if tables["sample"]:
             s = dict(tables["sample"])
@@ -285,14 +385,40 @@ def _toml(text: str, source: str) -> dict[str, Any]:
     raise MissingDependencyError("reading TOML on Python 3.10 needs tomli: pip install 'scara-pin[sweep]'")
 
 
-def load_spec(path: str | PathLike[str]) -> SweepSpec:
+def _given_arm(d: dict[str, Any], robot: str | None, urdf: str | None) -> None:
+    """Put the arm given outside the file (``--robot`` / ``--urdf``) into its ``[sweep]``."""
+    if robot is not None and urdf is not None:
+        raise SweepSpecError("give a robot name or a URDF path, not both (--robot NAME or --urdf PATH)")
+    if robot is None and urdf is None:
+        return
+    key, value = ("robot", robot) if robot is not None else ("urdf", urdf)
+    sweep = d.setdefault("sweep", {})
+    if not isinstance(sweep, dict):
+        return  # from_dict refuses it
+    named = {k: sweep[k] for k in _ARM_KEYS if k in sweep}
+    if named and named != {key: value}:
+        ((k, v),) = named.items()
+        raise SweepSpecError(
+            f"the spec names {k} = {v!r} but --{key} {value} was given: drop the option or the spec's {k}"
+        )
+    sweep[key] = value
+
+
+def load_spec(
+    path: str | PathLike[str], *, robot: str | None = None, urdf: str | PathLike[str] | None = None
+) -> SweepSpec:
     """Read a sweep spec from a TOML file (layout: :meth:`SweepSpec.from_dict`).
+
+    A relative ``urdf`` path in ``[sweep]`` is read relative to the spec file's folder.
+    ``robot`` or ``urdf`` (relative to the working directory; ``scara-pin sweep --robot`` /
+    ``--urdf``) names the arm of a spec that names none, or must agree with the one it names.
 
     Raises
     ------
     SweepSpecError
         Missing file, a directory, a binary (not UTF-8) file, invalid or too deeply nested TOML,
-        or an invalid spec (the message names the key).
+        or an invalid spec (the message names the key); both ``robot`` and ``urdf``, or an arm
+        other than the spec's.
     LimitExceededError
         If the file exceeds ``spec_bytes``, or the spec ``sweep_rows``, ``sample_size``,
         ``chunk_rows`` or ``steps`` (:mod:`scara_pin.core.limits`).
@@ -313,6 +439,11 @@ def load_spec(path: str | PathLike[str]) -> SweepSpec:
             "TOML file (see examples/payload_sweep.toml)"
         ) from e
     try:
-        return SweepSpec.from_dict(_toml(text, f"'{p}'"))
+        d = _toml(text, f"'{p}'")
+        sweep = d.get("sweep")
+        if isinstance(sweep, dict) and isinstance(sweep.get("urdf"), str) and sweep["urdf"]:
+            sweep["urdf"] = str((p.parent / sweep["urdf"]).resolve())  # relative to the spec file
+        _given_arm(d, robot, None if urdf is None else str(Path(urdf).resolve()))
+        return SweepSpec.from_dict(d)
     except SweepSpecError as e:
         raise SweepSpecError(f"'{p}': {e}") from e

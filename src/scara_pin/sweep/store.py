@@ -2,7 +2,7 @@
 
 Store layout (a directory)::
 
-    sweep.json            manifest: format, version, spec (canonical), spec hash, inputs hash
+    sweep.json            manifest: format, version, robot, spec (canonical), spec hash, inputs hash
     chunk-000000.npz      one file per finished chunk: its row numbers and output columns
     chunk-000003.npz      ...
 
@@ -13,7 +13,10 @@ Each chunk file is written atomically (temporary file, fsync, rename:
 leaves only whole chunks. Reopening a store checks the manifest: another spec (hash) or other
 sampled inputs (e.g. another NumPy) is refused with :class:`SweepStoreError`; finished chunks are
 loaded and not run again. Inputs are not stored per chunk: the spec regenerates them, and the
-inputs hash proves they are the same.
+inputs hash proves they are the same. The manifest's ``robot`` names the arm the rows are of (the
+thesis arm, or a generic arm's name, URDF file, SHA-256 of its URDF text and joints; stores
+written before it was recorded are of the thesis arm): a store is never resumed for another
+arm, nor for the same file changed since.
 
 One process writes a store at a time: :meth:`SweepStore.open` takes an exclusive lock on
 ``.sweep.lock`` (released by :meth:`SweepStore.close`, or by the system when the process dies)
@@ -42,11 +45,19 @@ from numpy.typing import NDArray
 
 from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError
 from ..sim.result import atomic_write_bytes, read_npz
-from .rollout import OUTPUT_COLUMNS, empty_outputs
+from .rollout import empty_outputs, output_columns
 from .spec import SweepSpec
 from .variables import Columns, SweepStoreError, Value
 
-__all__ = ["STORE_VERSION", "SweepStore", "SweepTable", "assemble", "inputs_hash", "read_store"]
+__all__ = [
+    "STORE_VERSION",
+    "SweepStore",
+    "SweepTable",
+    "assemble",
+    "inputs_hash",
+    "read_store",
+    "robot_identity",
+]
 
 STORE_VERSION = 1
 """Version of the store layout written by :class:`SweepStore`."""
@@ -55,6 +66,8 @@ _MANIFEST = "sweep.json"
 _LOCK = ".sweep.lock"
 _MANIFEST_BYTES = 16 * 2**20
 """Largest manifest read [bytes]: specs are bounded by the limit ``spec_bytes``, far below."""
+_THESIS_ARM = {"name": "thesis SCARA (ScaraParameters)"}
+"""The ``robot`` of a store of the thesis arm (and of stores written before it was recorded)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,15 +187,33 @@ def inputs_hash(inputs: Columns) -> str:
     return h.hexdigest()
 
 
-def assemble(inputs: Columns, finished: Mapping[int, Mapping[str, NDArray[Any]]]) -> SweepTable:
-    """Return the table of the finished chunks' rows, in row order (inputs then outputs)."""
+def robot_identity(spec: SweepSpec) -> dict[str, Any]:
+    """Return which arm the rows of ``spec`` are of, as the store's manifest records it."""
+    if spec.source is None:
+        return _THESIS_ARM
+    arm = spec.nominal()
+    return {
+        "name": arm.params.name,
+        "urdf": arm.params.urdf,
+        "urdf_sha256": hashlib.sha256(arm.urdf_text.encode()).hexdigest(),
+        "joints": list(arm.joint_names),
+    }
+
+
+def assemble(
+    inputs: Columns, finished: Mapping[int, Mapping[str, NDArray[Any]]], joints: int | None = None
+) -> SweepTable:
+    """Return the table of the finished chunks' rows, in row order (inputs then outputs).
+
+    ``joints``: the generic arm's n, or ``None`` for the thesis arm (:func:`output_columns`).
+    """
     parts = [finished[k] for k in sorted(finished)] or [
-        {"rows": np.zeros(0, dtype=np.int64)} | empty_outputs(0)
+        {"rows": np.zeros(0, dtype=np.int64)} | empty_outputs(0, joints)
     ]
     rows = np.concatenate([p["rows"] for p in parts])
     order = np.argsort(rows, kind="stable")
     cols = {k: v[rows[order]] for k, v in inputs.items()}
-    cols |= {c: np.concatenate([p[c] for p in parts])[order] for c in OUTPUT_COLUMNS}
+    cols |= {c: np.concatenate([p[c] for p in parts])[order] for c in output_columns(joints)}
     return SweepTable(cols)
 
 
@@ -193,9 +224,16 @@ class SweepStore:
     reader with :meth:`reader`.
     """
 
-    def __init__(self, path: Path, chunks: Sequence[NDArray[np.int64]], lock: int | None = None) -> None:
+    def __init__(
+        self,
+        path: Path,
+        chunks: Sequence[NDArray[np.int64]],
+        lock: int | None = None,
+        columns: Sequence[str] = output_columns(),
+    ) -> None:
         self.path = path
         self.chunks = list(chunks)
+        self.columns = tuple(columns)
         self._lock = lock
 
     def __enter__(self) -> SweepStore:
@@ -232,6 +270,7 @@ class SweepStore:
             "spec_hash": spec.spec_hash,
             "inputs_hash": inputs_hash(inputs),
             "rows": spec.n_rows,
+            "robot": robot_identity(spec),
             "spec": spec.to_dict(),
         }
         if p.exists() and not p.is_dir():
@@ -243,10 +282,17 @@ class SweepStore:
             lock = _acquire(p)
         except OSError as e:
             raise SweepStoreError(f"cannot create the sweep store '{p}': {e.strerror or e}") from e
-        store = cls(p, spec.chunks(inputs), lock)
+        store = cls(p, spec.chunks(inputs), lock, output_columns(spec.joints))
         try:
             if (p / _MANIFEST).is_file():
                 old = _manifest(p)
+                held = old.get("robot", _THESIS_ARM)
+                if held != manifest["robot"]:
+                    raise SweepStoreError(
+                        f"sweep store '{p}' holds rows of another arm ({_arm_text(held)}), not of "
+                        f"{_arm_text(manifest['robot'])}; rows of two arms never mix: give another "
+                        f"store path or delete '{p}'"
+                    )
                 for key, what in (("spec_hash", "spec"), ("inputs_hash", "sampled inputs (another NumPy?)")):
                     if old.get(key) != manifest[key]:
                         raise SweepStoreError(
@@ -288,7 +334,7 @@ class SweepStore:
             raise SweepStoreError(
                 f"sweep store '{p}' was sampled with other inputs (another NumPy?); it cannot be read here"
             )
-        return spec, inputs, cls(p, spec.chunks(inputs))
+        return spec, inputs, cls(p, spec.chunks(inputs), columns=output_columns(spec.joints))
 
     def _file(self, index: int) -> Path:
         return self.path / f"chunk-{index:06d}.npz"
@@ -309,7 +355,7 @@ class SweepStore:
             if not f.is_file():
                 continue
             try:
-                data = read_npz(f, ("rows", *OUTPUT_COLUMNS), SweepStoreError, "sweep chunk file")
+                data = read_npz(f, ("rows", *self.columns), SweepStoreError, "sweep chunk file")
             except SweepStoreError as e:
                 raise SweepStoreError(f"{e}; delete it to recompute it") from e
             if not np.array_equal(data["rows"], rows) or any(v.shape != rows.shape for v in data.values()):
@@ -329,7 +375,7 @@ class SweepStore:
         """
         if self._lock is None:
             raise SweepStoreError(f"sweep store '{self.path}' is not open for writing (SweepStore.open)")
-        arrays: dict[str, Any] = {"rows": self.chunks[index], **{c: outputs[c] for c in OUTPUT_COLUMNS}}
+        arrays: dict[str, Any] = {"rows": self.chunks[index], **{c: outputs[c] for c in self.columns}}
         atomic_write_bytes(self._file(index), lambda fh: np.savez(fh, **arrays))
 
 
@@ -348,6 +394,13 @@ def _acquire(p: Path) -> int:
     os.ftruncate(fd, 0)
     os.pwrite(fd, str(os.getpid()).encode("ascii"), 0)
     return fd
+
+
+def _arm_text(robot: object) -> str:
+    """``"ur5 (…/ur5_robot.urdf, sha256 0123456789ab…)"`` of a manifest's ``robot``."""
+    if not isinstance(robot, dict) or "urdf" not in robot:
+        return str(robot.get("name") if isinstance(robot, dict) else robot)
+    return f"{robot.get('name')} ({robot.get('urdf')}, URDF sha256 {str(robot.get('urdf_sha256'))[:12]}…)"
 
 
 def _manifest(p: Path) -> dict[str, Any]:
@@ -378,5 +431,5 @@ def read_store(path: str | PathLike[str]) -> SweepTable:
     SweepStoreError
         If ``path`` is not a readable sweep store.
     """
-    _, inputs, store = SweepStore.reader(path)
-    return assemble(inputs, store.finished())
+    spec, inputs, store = SweepStore.reader(path)
+    return assemble(inputs, store.finished(), spec.joints)

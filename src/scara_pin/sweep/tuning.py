@@ -30,6 +30,15 @@ Optimiser
     seeded: each generation (``popsize`` × 9 candidates × the plant variants) is evaluated as one
     batched rollout, or in chunks on an executor (same as :func:`scara_pin.sweep.runner.run_sweep`).
     ``budget`` bounds the rollouts the optimiser spends (plus 2 per variant for before/after).
+
+Any arm
+    With ``nominal`` a generic :class:`~scara_pin.model.arm.Arm` of n joints (and plants arms of
+    its joints, e.g. :func:`scara_pin.model.arms.arm_variant`), the search space is ω, ζ, e per
+    joint (3n dimensions, started at ω = 25 rad/s, ζ = 1, e =
+    :data:`~scara_pin.control.controllers.ARM_ERROR_RANGE`, e bounded to [0.1, 10] × that), the
+    cost the same sums over n joints with s_j = 1e-3 rad or m per joint (an assumption, as for
+    the thesis arm), the motion one of :func:`scara_pin.sim.trajectory.arm_motion` (default
+    the joint sinusoid of ``scara-pin track --robot``), and a generation popsize × 3n candidates.
 """
 
 from __future__ import annotations
@@ -43,10 +52,11 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..control.controllers import FuzzyGains
+from ..control.controllers import ARM_ERROR_RANGE, FuzzyGains
 from ..core.exceptions import MissingDependencyError, ParameterError
+from ..model.arm import Arm
 from ..sim.metrics import STEADY_FROM, BatchMetrics, TrackingMetrics
-from ..sim.trajectory import Trajectory
+from ..sim.trajectory import Trajectory, arm_motion
 from ..sim.trajectory import scenario as make_scenario
 from ..thesis.parameters import ScaraParameters
 from .rollout import rollouts, stack_gains
@@ -55,6 +65,7 @@ from .variables import BANDWIDTH_DEFAULTS
 __all__ = ["GainBounds", "GainEvaluation", "TrackingCost", "TuningResult", "evaluate_gains", "tune_gains"]
 
 Array = NDArray[np.float64]
+Plants = Sequence[ScaraParameters] | Sequence[Arm]
 
 
 @dataclass(frozen=True)
@@ -63,8 +74,9 @@ class TrackingCost:
 
     Attributes
     ----------
-    error_scale : tuple of 3 float
-        s_j, the error that costs 1, in [rad, rad, m].
+    error_scale : tuple of float
+        s_j, the error that costs 1, per joint in [rad, rad, m] (thesis arm) or [rad or m]
+        (one per joint of a generic arm; :func:`tune_gains` defaults it to 1e-3 per joint).
     steady_weight : float
         w_s on the steady max error (t ≥ ``steady_from``); the term is left out of the cost of
         runs that end before ``steady_from`` (an empty window has no steady error).
@@ -82,7 +94,7 @@ class TrackingCost:
         How the costs of several plant variants combine.
     """
 
-    error_scale: tuple[float, float, float] = (1e-3, 1e-3, 1e-3)
+    error_scale: tuple[float, ...] = (1e-3, 1e-3, 1e-3)
     steady_weight: float = 1.0
     torque_weight: float = 0.1
     headroom: float = 0.9
@@ -114,8 +126,14 @@ class TrackingCost:
         return out
 
 
-def _pairs(x: ArrayLike, name: str) -> Array:
-    a = np.array(np.broadcast_to(np.asarray(x, dtype=np.float64), (3, 2)))
+def _pairs(x: ArrayLike, name: str, joints: int) -> Array:
+    try:
+        a = np.array(np.broadcast_to(np.asarray(x, dtype=np.float64), (joints, 2)))
+    except ValueError as e:
+        raise ParameterError(
+            f"GainBounds.{name} needs a (lo, hi) pair or {joints} pairs (one per joint), "
+            f"got {np.asarray(x).tolist()}"
+        ) from e
     if not (np.all(np.isfinite(a)) and np.all(a[:, 0] > 0) and np.all(a[:, 0] < a[:, 1])):
         raise ParameterError(
             f"GainBounds.{name} needs 0 < lo < hi (a pair, or one per joint), got {a.tolist()}"
@@ -125,7 +143,7 @@ def _pairs(x: ArrayLike, name: str) -> Array:
 
 @dataclass(frozen=True)
 class GainBounds:
-    """Search box of the tuner: a (lo, hi) pair for all joints, or three pairs (one per joint).
+    """Search box of the tuner: a (lo, hi) pair for all joints, or one pair per joint.
 
     Attributes
     ----------
@@ -134,25 +152,70 @@ class GainBounds:
     zeta : pair(s) of float
         Damping ratio ζ.
     error_range : pair(s) of float
-        Error that saturates the TSK universe, in [rad, rad, m].
+        Error that saturates the TSK universe, in [rad, rad, m] (the default: the thesis arm's;
+        :func:`tune_gains` of a generic arm defaults to [0.1, 10] × its hand-set 0.04 per joint).
     """
 
     omega: ArrayLike = (5.0, 200.0)
     zeta: ArrayLike = (0.5, 2.0)
     error_range: ArrayLike = ((0.004, 0.4), (0.004, 0.4), (0.001, 0.1))
 
-    def log_box(self) -> Array:
-        """Return the ``(9, 2)`` box in log space: ω1-3, ζ1-3, e1-3."""
+    def log_box(self, joints: int = 3) -> Array:
+        """Return the ``(3n, 2)`` box in log space: ω1-n, ζ1-n, e1-n (n = ``joints``)."""
         box: Array = np.log(
-            np.concatenate([_pairs(getattr(self, k), k) for k in ("omega", "zeta", "error_range")])
+            np.concatenate([_pairs(getattr(self, k), k, joints) for k in ("omega", "zeta", "error_range")])
         )
         return box
 
 
-def _gains_of(x: Array) -> FuzzyGains:
-    """Gains of one search point x (9,): log ω, log ζ, log e per joint."""
-    w, z, e = np.exp(x[0:3]), np.exp(x[3:6]), np.exp(x[6:9])
+def _gains_of(x: Array, arm: bool = False) -> FuzzyGains:
+    """Gains of one search point x (3n,): log ω, log ζ, log e per joint (``arm``: a generic arm)."""
+    n = x.size // 3
+    w, z, e = np.exp(x[0:n]), np.exp(x[n : 2 * n]), np.exp(x[2 * n : 3 * n])
+    if arm:
+        return FuzzyGains.from_bandwidth(omega=w, zeta=z, error_range=e, joints=n)
     return FuzzyGains.from_bandwidth(omega=w, zeta=z, error_range=e)
+
+
+@dataclass(frozen=True)
+class _Setup:
+    """The arm a tuning runs on: its plant variants, motion, joints and cost."""
+
+    variants: tuple[Any, ...]
+    trajectory: Trajectory
+    joints: int
+    cost: TrackingCost
+    arm: bool
+
+    def hand_set(self) -> FuzzyGains:
+        """Return the hand-set gains: the controller's default (the thesis arm's, or for n joints)."""
+        return FuzzyGains.from_bandwidth(joints=self.joints) if self.arm else FuzzyGains.from_bandwidth()
+
+
+def _setup(
+    scenario: str | Trajectory | None,
+    plants: Plants | None,
+    nominal: ScaraParameters | Arm | None,
+    duration: float,
+    cost: TrackingCost | None,
+) -> _Setup:
+    """Resolve the plants, motion and cost of the thesis arm or of a generic ``nominal`` arm."""
+    if not isinstance(nominal, Arm):
+        variants: tuple[Any, ...] = tuple(plants or [ScaraParameters()])
+        traj = make_scenario(scenario or "thesis") if not isinstance(scenario, Trajectory) else scenario
+        return _Setup(variants, traj, 3, cost or TrackingCost(), arm=False)
+    n = nominal.nv
+    variants = tuple(plants or [nominal])
+    if isinstance(scenario, Trajectory):
+        traj = scenario
+    else:
+        traj = arm_motion(nominal, scenario or "sinusoid", duration=duration)
+    cost = cost or TrackingCost(error_scale=(1e-3,) * n)
+    if len(cost.error_scale) != n:
+        raise ParameterError(
+            f"TrackingCost.error_scale has {len(cost.error_scale)} values; the arm has {n} joints"
+        )
+    return _Setup(variants, traj, n, cost, arm=True)
 
 
 @dataclass(frozen=True)
@@ -189,21 +252,22 @@ class GainEvaluation:
 
 def evaluate_gains(
     gains: FuzzyGains,
-    scenario: str | Trajectory = "thesis",
+    scenario: str | Trajectory | None = None,
     *,
-    plants: Sequence[ScaraParameters] | None = None,
-    nominal: ScaraParameters | None = None,
+    plants: Plants | None = None,
+    nominal: ScaraParameters | Arm | None = None,
     duration: float = 10.0,
     dt: float = 1e-3,
     cost: TrackingCost | None = None,
 ) -> GainEvaluation:
-    """Run ``gains`` ``(3,)`` on every plant variant and return costs and metrics.
+    """Run ``gains`` ``(n,)`` on every plant variant and return costs and metrics.
 
-    ``plants`` defaults to the nominal plant, ``nominal`` (the controller's model) to the nominal arm.
+    ``plants`` defaults to the nominal plant, ``nominal`` (the controller's model) to the
+    thesis arm; with a generic arm as ``nominal`` see the module docstring (scenario default
+    ``"sinusoid"``, else ``"thesis"``).
     """
-    cost = cost or TrackingCost()
-    variants = list(plants or [ScaraParameters()])
-    traj = make_scenario(scenario) if isinstance(scenario, str) else scenario
+    setup = _setup(scenario, plants, nominal, duration, cost)
+    cost, traj, variants = setup.cost, setup.trajectory, list(setup.variants)
     batch = rollouts(
         variants, stack_gains([gains] * len(variants)), traj, duration, dt, nominal=nominal, record="metrics"
     )
@@ -233,12 +297,12 @@ def evaluate_gains(
 class _Rollouts:
     """A picklable block of rollouts for an executor (candidates × variants, flattened)."""
 
-    plants: tuple[ScaraParameters, ...]
+    plants: tuple[Any, ...]
     gains: FuzzyGains
     trajectory: Trajectory
     duration: float
     dt: float
-    nominal: ScaraParameters | None
+    nominal: ScaraParameters | Arm | None
     threads: int | None
 
 
@@ -261,9 +325,10 @@ class TuningResult:
     Attributes
     ----------
     gains : FuzzyGains
-        The tuned G1-G9, ``(3,)`` each.
-    omega, zeta, error_range : ndarray, shape (3,)
-        The tuned point of the search space, in [rad/s], [-], [rad, rad, m].
+        The tuned G1-G9, ``(3,)`` each (a generic arm's gains, ``(n,)`` each).
+    omega, zeta, error_range : ndarray, shape (n,)
+        The tuned point of the search space, in [rad/s], [-], [rad, rad, m] (a generic arm:
+        [rad or m] per joint).
     before, after : GainEvaluation
         The hand-set gains and the tuned gains on the tuning scenario, horizon and plants.
     history : ndarray
@@ -286,13 +351,13 @@ class TuningResult:
 
 
 def tune_gains(
-    scenario: str | Trajectory = "thesis",
+    scenario: str | Trajectory | None = None,
     *,
     cost: TrackingCost | None = None,
     bounds: GainBounds | None = None,
     seed: int = 0,
-    plants: Sequence[ScaraParameters] | None = None,
-    nominal: ScaraParameters | None = None,
+    plants: Plants | None = None,
+    nominal: ScaraParameters | Arm | None = None,
     budget: int = 2000,
     duration: float = 10.0,
     dt: float = 1e-3,
@@ -305,25 +370,29 @@ def tune_gains(
 
     Parameters
     ----------
-    scenario : str or Trajectory
-        Tuning scenario (``"thesis"``, ``"circle"``, ``"p2p"`` or a trajectory).
+    scenario : str or Trajectory, optional
+        Tuning scenario (``"thesis"`` (default), ``"circle"``, ``"p2p"`` or a trajectory; for a
+        generic arm ``"sinusoid"`` (default), ``"p2p"`` or ``"circle"`` of
+        :func:`~scara_pin.sim.trajectory.arm_motion`).
     cost : TrackingCost, optional
         The cost (defaults documented in the module docstring).
     bounds : GainBounds, optional
         The search box (default ω ∈ [5, 200] rad/s, ζ ∈ [0.5, 2], e ∈ [0.1, 10] × hand-set).
     seed : int
         Seed of the optimiser; the result is a function of the arguments only.
-    plants : sequence of ScaraParameters, optional
-        Plant variants (default: the nominal plant), e.g. ``[ScaraParameters().with_payload(1.0)]``.
-    nominal : ScaraParameters, optional
-        The controller's model of the arm (default nominal).
+    plants : sequence of ScaraParameters, or of Arm, optional
+        Plant variants (default: the nominal plant), e.g. ``[ScaraParameters().with_payload(1.0)]``,
+        or arms of ``nominal``'s joints (``[arm_variant(arm, payload=1.0)]``).
+    nominal : ScaraParameters or Arm, optional
+        The controller's model of the arm (default: the nominal thesis arm); a generic
+        :class:`~scara_pin.model.arm.Arm` tunes that arm (module docstring, "Any arm").
     budget : int
-        Most rollouts the optimiser may spend; it runs ``budget // (popsize · 9 · V) - 1``
-        generations (at least 1).
+        Most rollouts the optimiser may spend; it runs ``budget // (popsize · 3n · V) - 1``
+        generations (at least 1; n = 3 for the thesis arm).
     duration, dt : float
         Tuning horizon and step in [s].
     popsize : int
-        SciPy's population multiplier: popsize · 9 candidates per generation.
+        SciPy's population multiplier: popsize · 3n candidates per generation.
     executor : concurrent.futures.Executor, optional
         Evaluate each population in chunks of ``chunk_size`` rollouts there (results equal
         the in-process ones).
@@ -333,7 +402,8 @@ def tune_gains(
     Raises
     ------
     ParameterError
-        If the budget buys less than two generations, or for invalid bounds or popsize.
+        If the budget buys less than two generations, for invalid bounds or popsize, or plants
+        that are not of the nominal arm.
     MissingDependencyError
         Without SciPy.
     """
@@ -341,28 +411,30 @@ def tune_gains(
         optimize = importlib.import_module("scipy.optimize")
     except ImportError as e:
         raise MissingDependencyError("tune_gains needs SciPy: pip install 'scara-pin[tune]'") from e
-    cost, bounds = cost or TrackingCost(), bounds or GainBounds()
-    variants = tuple(plants or [ScaraParameters()])
+    setup = _setup(scenario, plants, nominal, duration, cost)
+    cost, traj, variants, n = setup.cost, setup.trajectory, setup.variants, setup.joints
+    if bounds is None:
+        arm_range = (0.1 * ARM_ERROR_RANGE, 10.0 * ARM_ERROR_RANGE)  # as the thesis arm's default
+        bounds = GainBounds(error_range=arm_range) if setup.arm else GainBounds()
     for name, value in (("popsize", popsize), ("budget", budget), ("chunk_size", chunk_size)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ParameterError(f"{name} must be an integer >= 1, got {value!r}")
-    per_generation = popsize * 9 * len(variants)
+    per_generation = popsize * 3 * n * len(variants)
     generations = budget // per_generation - 1
     if generations < 1:
         raise ParameterError(
-            f"budget {budget} rollouts buys less than two generations of {popsize * 9} candidates × "
+            f"budget {budget} rollouts buys less than two generations of {popsize * 3 * n} candidates × "
             f"{len(variants)} plant(s) = {per_generation} rollouts each; give at least {2 * per_generation}"
         )
-    traj = make_scenario(scenario) if isinstance(scenario, str) else scenario
-    box = bounds.log_box()
+    box = bounds.log_box(n)
     limits = np.array([p.effort_limit for p in variants])
     per_chunk = threads if threads is not None else (None if executor is None else 1)
     history: list[float] = []
     spent = [0]
 
-    def population_cost(x: Array) -> Array:  # x (9, S): one column per candidate
+    def population_cost(x: Array) -> Array:  # x (3n, S): one column per candidate
         S, V = x.shape[1], len(variants)
-        gains = [g for g in (_gains_of(x[:, s]) for s in range(S)) for _ in range(V)]  # candidate-major
+        gains = [g for g in (_gains_of(x[:, s], setup.arm) for s in range(S)) for _ in range(V)]
         every = variants * S
         step = S * V if executor is None else chunk_size
         tasks = [
@@ -384,9 +456,9 @@ def tune_gains(
         spent[0] += S * V
         return J
 
+    hand = BANDWIDTH_DEFAULTS | ({"error_range": ARM_ERROR_RANGE} if setup.arm else {})
     defaults = [
-        np.broadcast_to(np.asarray(BANDWIDTH_DEFAULTS[k], dtype=np.float64), (3,))
-        for k in ("omega", "zeta", "error_range")
+        np.broadcast_to(np.asarray(hand[k], dtype=np.float64), (n,)) for k in ("omega", "zeta", "error_range")
     ]
     start = np.log(np.concatenate(defaults))  # the hand-set gains
     res = optimize.differential_evolution(
@@ -401,7 +473,7 @@ def tune_gains(
         updating="deferred",
         vectorized=True,
     )
-    best = _gains_of(np.asarray(res.x))
+    best = _gains_of(np.asarray(res.x), setup.arm)
     kw: dict[str, Any] = {
         "plants": variants,
         "nominal": nominal,
@@ -411,10 +483,10 @@ def tune_gains(
     }
     return TuningResult(
         gains=best,
-        omega=np.exp(res.x[0:3]),
-        zeta=np.exp(res.x[3:6]),
-        error_range=np.exp(res.x[6:9]),
-        before=evaluate_gains(FuzzyGains.from_bandwidth(), traj, **kw),
+        omega=np.exp(res.x[0:n]),
+        zeta=np.exp(res.x[n : 2 * n]),
+        error_range=np.exp(res.x[2 * n : 3 * n]),
+        before=evaluate_gains(setup.hand_set(), traj, **kw),
         after=evaluate_gains(best, traj, **kw),
         history=np.asarray(history),
         rollouts=spent[0],

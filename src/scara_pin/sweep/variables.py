@@ -1,11 +1,17 @@
 """The variables a sweep may vary, their values, and seeded random samples of them.
 
-Plant (applied in this order to ``ScaraParameters()``):
+Plant of the thesis arm (applied in this order to ``ScaraParameters()``):
 
 - ``m1``, ``m2``, ``m3``: absolute masses in [kg];
 - ``mass_error``: link masses m1, m2 scaled by 1 + value (:meth:`ScaraParameters.with_mass_error`);
 - ``payload``: [kg] added to m3 (:meth:`ScaraParameters.with_payload`);
 - ``viscous_scale``, ``coulomb_scale``: factors on the viscous / dry friction of every joint.
+
+Plant of a generic arm (a spec with ``robot`` or ``urdf``; :func:`scara_pin.model.arms.arm_variant`,
+in this order, on the arm as loaded): ``mass_error`` scales every link's mass and rotational
+inertia by 1 + value; ``payload`` [kg] is a point mass at the arm's last link; ``viscous_scale``
+and ``coulomb_scale`` scale the friction of every joint (0 where the URDF gives none). ``m1``,
+``m2``, ``m3`` (and ``G1``..``G9``, below) name the thesis arm's joints and are refused.
 
 Gains (G1-G9 of the thesis Fig. 4.3, see :class:`~scara_pin.control.controllers.FuzzyGains`):
 
@@ -14,10 +20,13 @@ Gains (G1-G9 of the thesis Fig. 4.3, see :class:`~scara_pin.control.controllers.
 - ``omega`` / ``omega1``..``omega3`` [rad/s], ``zeta`` / ``zeta1``..``zeta3`` [-],
   ``error_range1``..``error_range3`` [rad, rad, m]: the gains from
   :meth:`FuzzyGains.from_bandwidth` (``omega`` and ``zeta`` set all joints; unset ones keep
-  its defaults); not combinable with ``gains``;
-- ``G1``..``G9``: one gain set directly, overriding the above.
+  its defaults); not combinable with ``gains``. A generic arm of n joints has ``omegaK``,
+  ``zetaK``, ``error_rangeK`` for K = 1..n [rad/s, -, rad or m] (default error range 0.04 per
+  joint, an assumption);
+- ``G1``..``G9``: one gain set directly, overriding the above (thesis arm only).
 
-Other: ``scenario``, one of ``thesis``, ``circle``, ``p2p`` (:func:`scara_pin.sim.trajectory.scenario`).
+Other: ``scenario``, one of ``thesis``, ``circle``, ``p2p`` (:func:`scara_pin.sim.trajectory.scenario`);
+for a generic arm one of ``sinusoid``, ``p2p``, ``circle`` (:func:`scara_pin.sim.trajectory.arm_motion`).
 
 Random distributions: ``("uniform", lo, hi)``, ``("loguniform", lo, hi)``,
 ``("normal", mean, std)``, ``("choice", v1, v2, ...)`` (in TOML ``{uniform = [lo, hi]}``, ...),
@@ -29,6 +38,7 @@ from __future__ import annotations
 import difflib
 import inspect
 import math
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -46,12 +56,14 @@ __all__ = [
     "CATEGORICAL_VARIABLES",
     "DIRECT_GAINS",
     "PLANT_VARIABLES",
+    "THESIS_ONLY",
     "VARIABLES",
     "Columns",
     "Sample",
     "SweepSpecError",
     "SweepStoreError",
     "Value",
+    "bandwidth_variables",
     "check_int",
     "check_name",
     "check_value",
@@ -69,6 +81,8 @@ BANDWIDTH_VARIABLES = (
     *(f"error_range{j}" for j in (1, 2, 3)),
 )
 """Arguments of :meth:`FuzzyGains.from_bandwidth` (no suffix: all joints; 1-3: one joint)."""
+_PER_JOINT = re.compile(r"(omega|zeta|error_range)([1-9][0-9]*)")
+"""A per-joint bandwidth variable of a generic arm, ``omegaK``, ``zetaK``, ``error_rangeK``."""
 DIRECT_GAINS: dict[str, tuple[str, int]] = {
     **{f"G{2 * j + 1}": ("error", j) for j in range(3)},
     **{f"G{2 * j + 2}": ("rate", j) for j in range(3)},
@@ -83,7 +97,22 @@ VARIABLES: tuple[str, ...] = (
     *sorted(DIRECT_GAINS),
     *CATEGORICAL_VARIABLES,
 )
-"""Every variable name a spec may sweep (see the module docstring for units and meaning)."""
+"""Every variable name a spec of the thesis arm may sweep (see the module docstring for units and
+meaning); a generic arm of n joints has ``omegaK``, ``zetaK``, ``error_rangeK`` for K = 1..n."""
+THESIS_ONLY: tuple[str, ...] = ("m1", "m2", "m3", *sorted(DIRECT_GAINS))
+"""Variables that name the thesis arm's masses or gains G1-G9, refused for a generic arm."""
+
+
+def bandwidth_variables(joints: int | None) -> tuple[str, ...]:
+    """Bandwidth variables of an arm of ``joints`` joints (``None``: the thesis arm's, 3)."""
+    if joints is None:
+        return BANDWIDTH_VARIABLES
+    ks = [str(k) for k in range(1, joints + 1)]
+    return (
+        *(f"{v}{j}" for v in ("omega", "zeta") for j in ("", *ks)),
+        *(f"error_range{j}" for j in ks),
+    )
+
 
 _DISTRIBUTIONS = ("uniform", "loguniform", "normal", "choice")
 BANDWIDTH_DEFAULTS: dict[str, Any] = {
@@ -94,8 +123,12 @@ BANDWIDTH_DEFAULTS: dict[str, Any] = {
 
 
 def check_name(name: object, where: str) -> str:
-    """Return ``name`` if it is a variable, else raise :class:`SweepSpecError` (with a suggestion)."""
-    if not isinstance(name, str) or name not in VARIABLES:
+    """Return ``name`` if it is a variable, else raise :class:`SweepSpecError` (with a suggestion).
+
+    Per-joint bandwidth variables are accepted for any joint number K >= 1 here; the spec checks
+    K against its arm's joints.
+    """
+    if not isinstance(name, str) or not (name in VARIABLES or _PER_JOINT.fullmatch(name)):
         near = difflib.get_close_matches(str(name), VARIABLES, n=1, cutoff=0.5)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         raise SweepSpecError(f"{where}: unknown variable {name!r}{hint}; valid: {', '.join(VARIABLES)}")
