@@ -63,9 +63,22 @@ _PERIOD = FuzzyComputedTorque.period
 """Sampling period of the thesis loop in [s] (1 kHz): dt must divide it."""
 
 
-@cache
 def _loaded(source: str) -> Arm:
-    """Return the arm ``source`` (a name of :data:`scara_pin.model.arms.ROBOTS` or a URDF), loaded once."""
+    """Return the arm ``source`` (a name of :data:`scara_pin.model.arms.ROBOTS` or a URDF file).
+
+    Loaded once per process and file version: a URDF file changed since (its modification time
+    or size) is loaded again.
+    """
+    try:
+        st = Path(source).stat()
+        stamp: tuple[int, int] | None = (st.st_mtime_ns, st.st_size)
+    except OSError:  # a registered name, or a missing file (load_arm says which)
+        stamp = None
+    return _load(source, stamp)
+
+
+@cache
+def _load(source: str, stamp: tuple[int, int] | None) -> Arm:
     return load_arm(source)
 
 
