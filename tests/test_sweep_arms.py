@@ -277,3 +277,30 @@ def test_tune_gains_of_an_arm_on_a_process_pool_equals_in_process() -> None:
     assert here.after.cost == there.after.cost and here.gains.joints == 6
     with pytest.raises(ParameterError, match="error_scale has 3 values; the arm has 6 joints"):
         tune_gains(nominal=arm, cost=TrackingCost(), budget=72, popsize=1, duration=0.1)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--robot", "ur5", "--urdf", "x.urdf"], "give --robot NAME or --urdf PATH, not both"),
+        (["--robot", "ur5", "--scenario", "thesis"], "--scenario thesis is the thesis arm's"),
+        (["--scenario", "sinusoid"], "--scenario sinusoid is for an arm"),
+        (["--robot", "ur5", "--budget", "20"], "buys less than two generations of 90 candidates"),
+    ],
+)
+def test_tune_arm_bad_input_exits_two(
+    capsys: pytest.CaptureFixture[str], args: list[str], message: str
+) -> None:
+    _require("scipy")
+    assert main(["tune", "--duration", "0.1", *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_an_arm_sweep_on_worker_processes_equals_in_process(spec_file: Path) -> None:
+    spec = load_spec(spec_file, robot="panda")
+    here = run_sweep(spec, progress=False)
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as pool:
+        assert run_sweep(spec, executor=pool, progress=False) == here  # the workers load the arm
+    assert here.names[-4:] == ("max_error", "steady_max_error", "saturated", "diverged")
+    assert "max_abs_torque_7" in here.names and "max_abs_torque_8" not in here.names
