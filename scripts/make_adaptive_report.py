@@ -77,16 +77,16 @@ def tuned_gains(retune: bool) -> tuple[FuzzyGains, dict[str, Any]]:
 
 
 def factories(tuned: FuzzyGains) -> dict[str, Callable[[Robot], Controller]]:
-    """Return the four loops, each built on the controller's (nominal) model."""
+    """Return the four loops, each built on the nominal arm (the controller's model of it)."""
     return {
-        "hand-set": lambda model: FuzzyComputedTorque(model),
-        "tuned": lambda model: FuzzyComputedTorque(model, gains=tuned),
-        "integral": lambda model: make_controller("fuzzy-ct-i", model),
-        "adaptive": lambda model: make_controller("fuzzy-ct-adaptive", model),
+        "hand-set": lambda nominal: FuzzyComputedTorque(nominal),
+        "tuned": lambda nominal: FuzzyComputedTorque(nominal, gains=tuned),
+        "integral": lambda nominal: make_controller("fuzzy-ct-i", nominal),
+        "adaptive": lambda nominal: make_controller("fuzzy-ct-adaptive", nominal),
     }
 
 
-def runs(model: Robot, make: dict[str, Callable[[Robot], Controller]]) -> dict[str, dict[str, Any]]:
+def runs(nominal: Robot, make: dict[str, Callable[[Robot], Controller]]) -> dict[str, dict[str, Any]]:
     """Per loop: the grid clean and with noise (one batch each), and RK4 at the acceptance point.
 
     Returned per loop: ``steady``/``noisy`` (B, 3) steady max |e|, ``effort``/``noisy_effort``
@@ -105,7 +105,7 @@ def runs(model: Robot, make: dict[str, Callable[[Robot], Controller]]) -> dict[s
             ("steady", {"record": "full"}),
             ("noisy", {"record": "metrics", "noise_std": NOISE}),
         ):
-            ctrl = build(model)
+            ctrl = build(nominal)
             batch = simulate_batch(plants, ctrl, ThesisTrajectory(), DURATION, **kw)  # type: ignore[arg-type]
             row[case] = batch.metrics.steady_max_abs_position_error
             row["effort" if case == "steady" else "noisy_effort"] = batch.metrics.max_abs_torque / limits
@@ -118,7 +118,7 @@ def runs(model: Robot, make: dict[str, Callable[[Robot], Controller]]) -> dict[s
                 row["theta" if case == "steady" else "noisy_theta"] = (
                     np.maximum(-lo, hi).max(axis=-1) / ctrl.bound
                 )
-        ctrl = build(model)
+        ctrl = build(nominal)
         plant = plants[at]
         run = simulate(plant, ctrl, ThesisTrajectory(), DURATION, integrator="rk4")
         row["rk4"] = np.abs(run.q_d - run.q)[run.t >= STEADY_FROM].max(axis=0)
@@ -126,7 +126,7 @@ def runs(model: Robot, make: dict[str, Callable[[Robot], Controller]]) -> dict[s
         if isinstance(ctrl, AdaptiveFuzzyComputedTorque):
             lo, hi = ctrl.parameter_range
             row["rk4_theta"] = np.maximum(-lo, hi).max(axis=-1) / ctrl.bound
-            early = build(model)  # the same run stopped at t = STEADY_FROM: where the peak came
+            early = build(nominal)  # the same run stopped at t = STEADY_FROM: where the peak came
             simulate(plant, early, ThesisTrajectory(), STEADY_FROM, integrator="rk4")
             lo, hi = early.parameter_range  # type: ignore[attr-defined]
             row["early_theta"] = np.maximum(-lo, hi).max(axis=-1) / early.bound  # type: ignore[attr-defined]
@@ -287,9 +287,9 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--retune", action="store_true", help="rerun the tuner and store its gains")
     args = parser.parse_args(argv)
     gains, record = tuned_gains(args.retune)
-    model = load_robot()
+    nominal = load_robot()
     make = factories(gains)
-    res = runs(model, make)
+    res = runs(nominal, make)
     args.out_dir.mkdir(parents=True, exist_ok=True)
     md = args.out_dir / "adaptive.md"
     atomic_write_bytes(md, lambda fh: fh.write(markdown(res, record).encode()))

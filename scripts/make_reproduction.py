@@ -225,7 +225,7 @@ def render() -> tuple[str, str, dict[str, SensitivityMap]]:
         v0=traj(0.0)[1],
     )
     lin_big = visited_linearity(big, controller.gains)
-    pd_run = simulate(robot, FuzzyPD(gravity_model=robot), traj, DEFAULT_DURATION)
+    pd_run = simulate(robot, FuzzyPD(gravity_nominal=robot), traj, DEFAULT_DURATION)
     lin_pd = visited_linearity(pd_run, FuzzyPD().gains)
     others = other_scenarios()
     diff, diff_cases = differences()

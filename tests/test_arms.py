@@ -187,13 +187,13 @@ def test_every_controller_runs_an_n_joint_arm(panda: Arm) -> None:
         assert final < 0.02, (ctrl.describe()["kind"], final)
     with pytest.raises(ParameterError, match="thesis arm"):
         make_controller("fuzzy-ct-i", panda)
-    with pytest.raises(ParameterError, match="3 joints but the model has 7"):
+    with pytest.raises(ParameterError, match="3 joints but the nominal arm has 7"):
         FuzzyComputedTorque(panda, FuzzyGains.from_bandwidth())
     with pytest.raises(ParameterError, match="closed-form"):
         ComputedTorquePD(panda, batch_dynamics="closed-form")
     with pytest.raises(ParameterError, match=r"kp must be finite with shape \(7,\)"):
-        PID(kp=(1.0, 1.0, 1.0), ki=0.0, kd=0.0, gravity_model=panda)
-    assert FuzzyPD(gravity_model=panda).gains.joints == 7
+        PID(kp=(1.0, 1.0, 1.0), ki=0.0, kd=0.0, gravity_nominal=panda)
+    assert FuzzyPD(gravity_nominal=panda).gains.joints == 7
 
 
 def test_a_batch_of_arms_equals_its_single_runs(panda: Arm) -> None:

@@ -64,7 +64,7 @@ def test_controllers_accept_batches_and_per_robot_gains(robot: Robot) -> None:
         ti, ui = single(q[i], v[i], qd, vd, ad)
         np.testing.assert_allclose(tau[i], ti, rtol=1e-13, atol=1e-12)
         np.testing.assert_allclose(u[i], ui, rtol=1e-15, atol=0)
-    for c in (FuzzyPD(gravity_model=robot), PID(gravity_model=robot), ComputedTorquePD(robot)):
+    for c in (FuzzyPD(gravity_nominal=robot), PID(gravity_nominal=robot), ComputedTorquePD(robot)):
         c.reset(5)
         assert c(q, v, qd, vd, ad)[0].shape == (5, 3)
 
@@ -80,7 +80,7 @@ def test_pid_integrates_the_error() -> None:
 
 def test_gravity_compensation_of_model_free_loops(robot: Robot) -> None:
     q = np.array([0.1, 0.2, 0.05])
-    tau, u = FuzzyPD(gravity_model=robot)(q, np.zeros(3), q, np.zeros(3), np.zeros(3))
+    tau, u = FuzzyPD(gravity_nominal=robot)(q, np.zeros(3), q, np.zeros(3), np.zeros(3))
     np.testing.assert_allclose(tau - u, robot.gravity(q), rtol=1e-15)
     assert tau[2] == pytest.approx(robot.params.m3 * robot.params.g0)
 

@@ -159,7 +159,7 @@ def test_tracking_log_row_makes_the_steady_error_legible(thesis_result: Simulati
 def test_tracking_title_cites_the_thesis_only_for_its_scenario(robot: Robot) -> None:
     from scara_pin.sim.trajectory import scenario
 
-    circle = simulate(robot, PID(gravity_model=robot), scenario("circle"), 0.2)
+    circle = simulate(robot, PID(gravity_nominal=robot), scenario("circle"), 0.2)
     title = render(plot_tracking(circle)).get_suptitle()
     assert "pid" in title and "circle" in title and "layout of thesis Fig. 4.4-4.15" in title
 
@@ -297,8 +297,8 @@ def test_errata_rejects_bad_sweeps(generic_robot: Robot) -> None:
 def two_runs(robot: Robot) -> dict[str, SimulationResult]:
     traj = ThesisTrajectory()
     return {
-        "pid": simulate(robot, PID(gravity_model=robot), traj, 1.2),
-        "pid, soft": simulate(robot, PID(kp=900.0, ki=0.0, kd=60.0, gravity_model=robot), traj, 1.2),
+        "pid": simulate(robot, PID(gravity_nominal=robot), traj, 1.2),
+        "pid, soft": simulate(robot, PID(kp=900.0, ki=0.0, kd=60.0, gravity_nominal=robot), traj, 1.2),
     }
 
 
@@ -344,7 +344,7 @@ def test_comparison_points_are_the_metrics(two_runs: dict[str, SimulationResult]
 def test_comparison_shows_exact_zeros_and_names_other_scenarios(robot: Robot) -> None:
     from scara_pin.sim.trajectory import scenario
 
-    run = simulate(robot, PID(gravity_model=robot), scenario("circle"), 1.2)
+    run = simulate(robot, PID(gravity_nominal=robot), scenario("circle"), 1.2)
     q = run.q.copy()
     q[:, 0] = run.q_d[:, 0]  # joint 1 follows exactly: its errors are 0
     exact = replace(run, q=q)

@@ -52,7 +52,7 @@ def test_bank_refuses_mixed_periods_and_wrong_batches(robot: Robot) -> None:
 
 
 def test_matched_pd_is_fuzzy_pds_small_signal_twin(robot: Robot) -> None:
-    fuzzy = FuzzyPD(gravity_model=robot)
+    fuzzy = FuzzyPD(gravity_nominal=robot)
     twin = matched_pd(fuzzy, robot)
     q = v = np.zeros(3)
     for e, de in ((np.full(3, 1e-7), np.zeros(3)), (np.zeros(3), np.full(3, 1e-6))):

@@ -60,8 +60,8 @@ def test_batch_rows_equal_single_runs(robot: Robot, integrator: str) -> None:
     [
         lambda r: FuzzyComputedTorque(r),
         lambda r: ComputedTorquePD(r),
-        lambda r: FuzzyPD(gravity_model=r),
-        lambda r: PID(gravity_model=r),
+        lambda r: FuzzyPD(gravity_nominal=r),
+        lambda r: PID(gravity_nominal=r),
     ],
 )
 def test_batch_rows_equal_single_runs_every_controller(robot: Robot, make) -> None:  # type: ignore[no-untyped-def]
@@ -74,7 +74,7 @@ def test_batch_rows_equal_single_runs_every_controller(robot: Robot, make) -> No
 
 
 def test_noise_stream_of_a_row_does_not_depend_on_the_batch_size(robot: Robot) -> None:
-    args = (robot, PID(gravity_model=robot), ThesisTrajectory(), 0.5)
+    args = (robot, PID(gravity_nominal=robot), ThesisTrajectory(), 0.5)
     small = simulate_batch(*args, batch=2, noise_std=1e-4, seed=11)
     large = simulate_batch(*args, batch=5, noise_std=1e-4, seed=11)
     assert small.q is not None and large.q is not None

@@ -153,7 +153,7 @@ def _validate(args: argparse.Namespace) -> int:
 
 
 def _plant(args: argparse.Namespace) -> tuple[Any, Any]:
-    """Load the controller's nominal model and the plant of ``args`` (payload, mass error)."""
+    """Load the nominal arm (the controller's model) and the plant of ``args`` (payload, mass error)."""
     from ..thesis.parameters import ScaraParameters
     from ..thesis.robot import load_robot
 
@@ -224,7 +224,9 @@ def _controller_factory(args: argparse.Namespace) -> Any:
     from ..fuzzy.fis_import import load_fis
 
     fis = load_fis(args.fis)
-    return lambda name, model: make_controller(name, model, fis=fis if name in FUZZY_CONTROLLERS else None)
+    return lambda name, nominal: make_controller(
+        name, nominal, fis=fis if name in FUZZY_CONTROLLERS else None
+    )
 
 
 def _track(args: argparse.Namespace) -> int:

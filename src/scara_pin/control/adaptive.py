@@ -11,7 +11,7 @@ a batch ``(B, 3)``; their state lives in the controller and :meth:`reset` clears
 - :class:`AdaptiveFuzzyComputedTorque` — the thesis loop plus a TSK compensator of the model
   error whose consequents adapt online by a Lyapunov law with projection onto a box.
 
-Dry friction at velocity reversals. The thesis loop compensates the model's dry friction
+Dry friction at velocity reversals. The thesis loop compensates the nominal arm's dry friction
 with the sign of the *measured* speed. When a joint reverses, the plant sticks (|τ| below the
 dry friction) while the measured speed still has the old sign, so the compensation pushes the
 wrong way until the feedback has built up the break-away torque (measured with RK4: a 40 ms
@@ -135,21 +135,21 @@ class _Integral:
         }
 
 
-def _coulomb_correction(model: Arm, v: Array, v_ref: Array) -> Array:
+def _coulomb_correction(nominal: Arm, v: Array, v_ref: Array) -> Array:
     """N f_c (sign(v_ref) - sign(v)): move the dry-friction compensation to ``v_ref``."""
-    out: Array = model.friction_coefficients[1] * (np.sign(v_ref) - np.sign(v))
+    out: Array = nominal.friction_coefficients[1] * (np.sign(v_ref) - np.sign(v))
     return out
 
 
 class IntegralFuzzyComputedTorque(FuzzyComputedTorque):
-    """The thesis loop with integral action: τ = RNEA_model(q, q̇, q̈_d + u) + f_model.
+    """The thesis loop with integral action: τ = RNEA_nominal(q, q̇, q̈_d + u) + f_nominal.
 
     u = G_out · TSK(G_e e, G_de ė) + K_i z in [rad/s², rad/s², m/s²], z = ∫e dt advanced once
     per sample after τ is formed (z_{k+1} = z_k + T e_k), with conditional-integration
     anti-windup at ``effort_limit``: joint j stops integrating while |τ_j| ≥ its limit and
     sign(e_j) = sign(τ_j), the direction in which its integral term acts (D(q) has a positive
     diagonal), and resumes as soon as either changes (Åström & Hägglund, *Advanced PID
-    Control*, 2006, §3.5). The dry-friction part of f_model
+    Control*, 2006, §3.5). The dry-friction part of f_nominal
     takes the sign of q̇_d (module docstring). A constant model error, such as an unmodelled
     payload's weight on the prismatic joint, is rejected exactly; the default gains
     (:func:`default_integral_gains`, triple pole at 22 rad/s) attenuate a 1 rad/s disturbance
@@ -157,8 +157,8 @@ class IntegralFuzzyComputedTorque(FuzzyComputedTorque):
 
     Parameters
     ----------
-    model : Robot
-        The controller's model (it may differ from the plant).
+    nominal : Robot
+        The controller's model of the arm (it may differ from the plant).
     effort_limit : array_like, shape (3,)
         The actuators' saturation [N·m, N·m, N] for the anti-windup (the plant's limits).
     ki : array_like, optional
@@ -171,7 +171,7 @@ class IntegralFuzzyComputedTorque(FuzzyComputedTorque):
 
     def __init__(
         self,
-        model: Robot,
+        nominal: Robot,
         effort_limit: ArrayLike,
         ki: ArrayLike | None = None,
         gains: FuzzyGains | None = None,
@@ -180,7 +180,7 @@ class IntegralFuzzyComputedTorque(FuzzyComputedTorque):
         batch_dynamics: BatchDynamics = "closed-form",
     ) -> None:
         default_gains, default_ki = default_integral_gains(fis=fis)
-        super().__init__(model, gains or default_gains, fis, period, batch_dynamics)
+        super().__init__(nominal, gains or default_gains, fis, period, batch_dynamics)
         self.integral = _Integral(default_ki if ki is None else ki, effort_limit, self.period)
 
     def reset(self, batch: int | None = None) -> None:
@@ -192,7 +192,7 @@ class IntegralFuzzyComputedTorque(FuzzyComputedTorque):
         e = q_d - q
         ui = self.integral.term(e)
         tau, u = super().compute(q, v, q_d, v_d, a_d + ui)
-        tau = tau + _coulomb_correction(self.model, v, np.broadcast_to(v_d, v.shape))
+        tau = tau + _coulomb_correction(self.nominal, v, np.broadcast_to(v_d, v.shape))
         self.integral.advance(e, tau)
         return tau, u + ui
 
@@ -215,7 +215,7 @@ class IntegralFuzzyPD(FuzzyPD):
         Default (3375, 1687.5, 5625): the default :class:`FuzzyPD` stiffness per joint
         (output scale × ω² = (675, 337.5, 1125), ω = 15 rad/s) times ω / 3, an integral
         corner well below the loop bandwidth (a design choice).
-    gains, fis, gravity_model, period
+    gains, fis, gravity_nominal, period
         As for :class:`~scara_pin.control.controllers.FuzzyPD`.
     """
 
@@ -225,10 +225,10 @@ class IntegralFuzzyPD(FuzzyPD):
         ki: ArrayLike = (3375.0, 1687.5, 5625.0),
         gains: FuzzyGains | None = None,
         fis: TSKFis | None = None,
-        gravity_model: Robot | None = None,
+        gravity_nominal: Robot | None = None,
         period: float = 1e-3,
     ) -> None:
-        super().__init__(gains, fis, gravity_model, period)
+        super().__init__(gains, fis, gravity_nominal, period)
         self.integral = _Integral(ki, effort_limit, self.period)
 
     def reset(self, batch: int | None = None) -> None:
@@ -261,7 +261,7 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
 
     Control law (τ in [N·m, N·m, N]):
 
-        τ = RNEA_model(q, q̇, q̈_d + u) + f_model(q̇_r) + ŵ,
+        τ = RNEA_nominal(q, q̇, q̈_d + u) + f_nominal(q̇_r) + ŵ,
         u = G_out · TSK(G_e e, G_de ė)                        (the thesis loop, Fig. 4.3),
         ŵ_j = θ_jᵀ ξ(z_j),  z_j = (q̈_d,j / a_scale_j, q̇_d,j / v_scale_j)   (per joint),
 
@@ -296,15 +296,15 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
 
     Parameters
     ----------
-    model : Robot
-        The controller's model.
+    nominal : Robot
+        The controller's model of the arm.
     effort_limit : array_like, shape (3,)
         Actuator saturation [N·m, N·m, N] (freezes adaptation while saturated).
     omega : float
         Bandwidth ω = Λ in [rad/s] of the fuzzy PD (ζ = 1); default 25, the hand-set loop.
     adaptation_rate : array_like, optional
         γ per joint in [N·m/rad, N·m/rad, N·s/m] (torque per unit of s and second); default
-        1000 s⁻² × the model's diagonal inertia d_j at q = 0 (a design choice). For one active
+        1000 s⁻² × the nominal arm's diagonal inertia d_j at q = 0 (a design choice). For one active
         rule the small-signal loop is (s + Λ)(s² + ω s + γ/d_j) with Λ = ω: γ/d_j = 1000 s⁻²
         puts the pair at ≈ 32 rad/s with damping ≈ 0.4, well above the trajectory's 1 rad/s.
     bound : array_like, optional
@@ -318,14 +318,14 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         (5 terms: a 1.5 times larger steady error measured, payload doubled, masses +20 %).
     a_scale, v_scale : array_like, optional
         Desired acceleration and speed mapped to ±1 [rad/s², m/s²; rad/s, m/s]; defaults
-        (10, 10, 2) (an assumed range) and the model's speed limits.
+        (10, 10, 2) (an assumed range) and the nominal arm's speed limits.
     fis, period, batch_dynamics
         As for :class:`~scara_pin.control.controllers.FuzzyComputedTorque`.
     """
 
     def __init__(
         self,
-        model: Robot,
+        nominal: Robot,
         effort_limit: ArrayLike,
         omega: float = 25.0,
         adaptation_rate: ArrayLike | None = None,
@@ -345,17 +345,17 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         if not (isinstance(terms, int) and 2 <= terms <= 15):
             raise ParameterError(f"terms must be an integer in 2..15, got {terms!r}")
         gains = FuzzyGains.from_bandwidth(omega=omega, zeta=1.0, fis=fis)
-        super().__init__(model, gains, fis, period, batch_dynamics)
+        super().__init__(nominal, gains, fis, period, batch_dynamics)
         self.effort_limit = _limits(effort_limit)
         self.omega = float(omega)
         if adaptation_rate is None:
-            adaptation_rate = 1000.0 * np.diag(model.mass_matrix(np.zeros(3)))
+            adaptation_rate = 1000.0 * np.diag(nominal.mass_matrix(np.zeros(3)))
         self.adaptation_rate = _gain(adaptation_rate, "adaptation_rate", positive=False)
         self.bound = _gain(0.2 * self.effort_limit if bound is None else bound, "bound")
         self.leakage = float(leakage)
         self.terms = terms
         self.a_scale = _gain(a_scale, "a_scale")
-        self.v_scale = _gain(model.velocity_limit if v_scale is None else v_scale, "v_scale")
+        self.v_scale = _gain(nominal.velocity_limit if v_scale is None else v_scale, "v_scale")
         self._theta: Array | None = None
         self._theta_min: Array | None = None
         self._theta_max: Array | None = None
@@ -404,7 +404,7 @@ class AdaptiveFuzzyComputedTorque(FuzzyComputedTorque):
         xi = self.basis(np.broadcast_to(a_d, q.shape), np.broadcast_to(v_d, q.shape))
         w = np.einsum("...r,...r->...", theta, xi)
         tau, u = super().compute(q, v, q_d, v_d, a_d)
-        tau = tau + _coulomb_correction(self.model, v, v_d + self.omega * e) + w
+        tau = tau + _coulomb_correction(self.nominal, v, v_d + self.omega * e) + w
         frozen = (np.abs(tau) >= self.effort_limit) & (s * tau > 0.0)
         gain = (self.period * self.adaptation_rate * np.where(frozen, 0.0, 1.0))[..., None]
         step = gain * xi * s[..., None] - (self.period * self.leakage) * theta

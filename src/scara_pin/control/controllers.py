@@ -10,7 +10,7 @@ per class). Errors are e = q_d - q and ė = q̇_d - q̇.
 - :class:`FuzzyComputedTorque` — the thesis structure (§3.3.6, Fig. 4.2-4.3): a TSK fuzzy
   controller per joint maps (G_e e, G_de ė) to an acceleration correction u inside a
   nonlinear-feedback (computed-torque) loop, τ = D(q)(q̈_d + u) + h(q, q̇) + f(q̇) + g(q),
-  evaluated with Pinocchio's RNEA on the controller's own model;
+  evaluated with Pinocchio's RNEA on the controller's own model of the arm, ``nominal``;
 - :class:`FuzzyPD` — model-free decentralised TSK, τ = G_out · TSK(...) (+ g(q) optionally);
 - baselines :class:`PID` and :class:`ComputedTorquePD`.
 """
@@ -95,7 +95,7 @@ class Controller(ABC):
 
     @abstractmethod
     def describe(self) -> dict[str, Any]:
-        """JSON-ready definition (kind, gains, model) for result metadata."""
+        """JSON-ready definition (kind, gains, nominal arm) for result metadata."""
 
 
 THESIS_ERROR_RANGE = (0.04, 0.04, 0.01)
@@ -211,58 +211,58 @@ class FuzzyGains:
 BatchDynamics = Literal["closed-form", "pinocchio"]
 
 
-def _check_backend(name: str | None, model: Arm) -> BatchDynamics:
+def _check_backend(name: str | None, nominal: Arm) -> BatchDynamics:
     """Return the batch backend: ``None`` is the closed form for the thesis arm, Pinocchio for any other."""
     if name is None:
-        return "closed-form" if isinstance(model, Robot) else "pinocchio"
+        return "closed-form" if isinstance(nominal, Robot) else "pinocchio"
     if name not in ("closed-form", "pinocchio"):
         raise ParameterError(f"batch_dynamics must be 'closed-form' or 'pinocchio', got {name!r}")
-    if name == "closed-form" and not isinstance(model, Robot):
+    if name == "closed-form" and not isinstance(nominal, Robot):
         raise ParameterError("batch_dynamics='closed-form' exists for the thesis arm only; use 'pinocchio'")
     return name  # type: ignore[return-value]
 
 
-def _check_joints(gains: Array | FuzzyGains, model: Arm | None, what: str) -> int:
-    """Return the number of joints of ``gains``, which must match ``model``'s."""
+def _check_joints(gains: Array | FuzzyGains, nominal: Arm | None, what: str) -> int:
+    """Return the number of joints of ``gains``, which must match ``nominal``'s."""
     n = gains.joints if isinstance(gains, FuzzyGains) else int(gains.shape[-1])
-    if model is not None and n != model.nv:
+    if nominal is not None and n != nominal.nv:
         raise ParameterError(
-            f"{what} are for {n} joints but the model has {model.nv}: give one value per joint"
+            f"{what} are for {n} joints but the nominal arm has {nominal.nv}: give one value per joint"
         )
     return n
 
 
-def _inverse_dynamics(model: Arm, backend: BatchDynamics, q: Array, v: Array, a: Array) -> Array:
-    """Return the model's τ = RNEA(q, q̇, a) + f(q̇): Pinocchio for one robot, else ``backend``."""
+def _inverse_dynamics(nominal: Arm, backend: BatchDynamics, q: Array, v: Array, a: Array) -> Array:
+    """Return the nominal arm's τ = RNEA(q, q̇, a) + f(q̇): Pinocchio for one robot, else ``backend``."""
     if q.ndim < a.ndim:  # one robot with per-robot gains (1, n): a batch of one
         q, v = q[None], v[None]
-    if q.ndim == 2 and backend == "closed-form" and isinstance(model, Robot):
-        return closed_form.inverse_dynamics(q, v, a, model.params, check=False)
-    return model.inverse_dynamics(q, v, a, check=False)
+    if q.ndim == 2 and backend == "closed-form" and isinstance(nominal, Robot):
+        return closed_form.inverse_dynamics(q, v, a, nominal.params, check=False)
+    return nominal.inverse_dynamics(q, v, a, check=False)
 
 
-def _gravity(model: Arm, q: Array) -> Array:
-    """Return the model's g(q): Pinocchio for one robot, the closed form for thesis batches.
+def _gravity(nominal: Arm, q: Array) -> Array:
+    """Return the nominal arm's g(q): Pinocchio for one robot, the closed form for thesis batches.
 
     Batches of any other arm use Pinocchio's RNEA at rest (friction at rest is 0).
     """
     if q.ndim == 1:
-        return model.gravity(q, check=False)
-    if isinstance(model, Robot):
-        return closed_form.gravity(q, model.params)
+        return nominal.gravity(q, check=False)
+    if isinstance(nominal, Robot):
+        return closed_form.gravity(q, nominal.params)
     zero = np.zeros_like(q)
-    return model.inverse_dynamics(q, zero, zero, check=False)
+    return nominal.inverse_dynamics(q, zero, zero, check=False)
 
 
-def joint_inertia(model: Arm) -> Array:
+def joint_inertia(arm: Arm) -> Array:
     """Diagonal of M(q) + J at the arm's home configuration [kg·m² or kg], for default gains.
 
     The home configuration is :attr:`ArmParameters.home` for a generic arm (an assumption),
     q = 0 for the thesis arm.
     """
-    home = getattr(model.params, "home", ())
-    q = np.asarray(home, dtype=np.float64) if len(home) == model.nv else np.zeros(model.nv)
-    out: Array = np.diag(model.mass_matrix(q)).copy()
+    home = getattr(arm.params, "home", ())
+    q = np.asarray(home, dtype=np.float64) if len(home) == arm.nv else np.zeros(arm.nv)
+    out: Array = np.diag(arm.mass_matrix(q)).copy()
     return out
 
 
@@ -278,12 +278,12 @@ def _fuzzy_u(fis: TSKFis, gains: FuzzyGains, e: Array, de: Array) -> Array:
 class FuzzyComputedTorque(Controller):
     """The thesis loop: TSK acceleration correction inside computed torque (Fig. 4.2-4.3).
 
-    τ = RNEA_model(q, q̇, q̈_d + u) + f_model(q̇) = D(q)(q̈_d + u) + h + f + g (thesis eq.
+    τ = RNEA_nominal(q, q̇, q̈_d + u) + f_nominal(q̇) = D(q)(q̈_d + u) + h + f + g (thesis eq.
     2.51) with u = G_out · TSK(G_e e, G_de ė) in [rad/s², rad/s², m/s²].
 
     Parameters
     ----------
-    model : Arm
+    nominal : Arm
         The controller's model of the arm (it may differ from the simulated plant): the
         thesis :class:`Robot` or any :class:`Arm` of n joints.
     gains : FuzzyGains, optional
@@ -293,7 +293,7 @@ class FuzzyComputedTorque(Controller):
     period : float
         Sampling period in [s].
     batch_dynamics : {"closed-form", "pinocchio"}, optional
-        How a batch ``(B, n)`` evaluates the model: the corrected closed form
+        How a batch ``(B, n)`` evaluates ``nominal``: the corrected closed form
         (:func:`scara_pin.thesis.closed_form.inverse_dynamics`, equal to Pinocchio's RNEA to ~1e-13
         and about twice as fast as ``rneaInParallel``; the thesis arm only, its default) or
         Pinocchio (``rneaInParallel``; the default for any other arm). One robot always uses
@@ -302,18 +302,18 @@ class FuzzyComputedTorque(Controller):
 
     def __init__(
         self,
-        model: Arm,
+        nominal: Arm,
         gains: FuzzyGains | None = None,
         fis: TSKFis | None = None,
         period: float = 1e-3,
         batch_dynamics: BatchDynamics | None = None,
     ) -> None:
-        self.model = model
+        self.nominal = nominal
         self.fis = fis or thesis_fis()
-        self.gains = gains or FuzzyGains.from_bandwidth(fis=self.fis, joints=_joints_or_none(model))
-        self.joints = _check_joints(self.gains, model, "the gains")
+        self.gains = gains or FuzzyGains.from_bandwidth(fis=self.fis, joints=_joints_or_none(nominal))
+        self.joints = _check_joints(self.gains, nominal, "the gains")
         self.period = _period(period)
-        self.batch_dynamics = _check_backend(batch_dynamics, model)
+        self.batch_dynamics = _check_backend(batch_dynamics, nominal)
 
     def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the acceleration correction u."""
@@ -329,7 +329,7 @@ class FuzzyComputedTorque(Controller):
                 )
             ]
             a_cmd = np.array([x + y for x, y in zip(a_d.tolist(), ul, strict=True)])
-            return self.model.inverse_dynamics(q, v, a_cmd, check=False), np.array(ul)
+            return self.nominal.inverse_dynamics(q, v, a_cmd, check=False), np.array(ul)
         u = self.correction(q_d - q, v_d - v)
         return self.torque(q, v, a_d + u), u
 
@@ -338,8 +338,8 @@ class FuzzyComputedTorque(Controller):
         return _fuzzy_u(self.fis, self.gains, e, de)
 
     def torque(self, q: Array, v: Array, a_cmd: Array) -> Array:
-        """Return the model's τ = D(q) a_cmd + h(q, q̇) + f(q̇) + g(q) for a commanded acceleration."""
-        return _inverse_dynamics(self.model, self.batch_dynamics, q, v, a_cmd)
+        """Return the nominal arm's τ = D(q) a_cmd + h(q, q̇) + f(q̇) + g(q) for a commanded acceleration."""
+        return _inverse_dynamics(self.nominal, self.batch_dynamics, q, v, a_cmd)
 
     def describe(self) -> dict[str, Any]:
         """JSON-ready definition."""
@@ -348,16 +348,16 @@ class FuzzyComputedTorque(Controller):
             "period": self.period,
             "batch_dynamics": self.batch_dynamics,
             "gains": self.gains.as_thesis_dict(),
-            "model": _params_dict(self.model),
+            "nominal": _params_dict(self.nominal),
             "fis": _fis_dict(self.fis),
         }
 
 
 class FuzzyPD(Controller):
-    """Model-free decentralised TSK: τ = G_out · TSK(G_e e, G_de ė) (+ g_model(q)).
+    """Model-free decentralised TSK: τ = G_out · TSK(G_e e, G_de ė) (+ g_nominal(q)).
 
-    ``u`` is the fuzzy effort in [N·m] or [N]. With ``gravity_model`` the controller adds
-    that model's gravity g(q) (thesis eq. A.46, corrected) to it. Default gains: ω = 15 rad/s
+    ``u`` is the fuzzy effort in [N·m] or [N]. With ``gravity_nominal`` (an arm) the controller adds
+    that arm's gravity g(q) (thesis eq. A.46, corrected) to it. Default gains: ω = 15 rad/s
     on an inertia per joint, (3.0, 1.5, 5.0) for the thesis arm (a rough diagonal of
     D + N²J with margin on joint 2), and for any other arm 1.5 × the diagonal of M + J at its
     home configuration (:func:`joint_inertia`; the margin is an assumption).
@@ -367,28 +367,28 @@ class FuzzyPD(Controller):
         self,
         gains: FuzzyGains | None = None,
         fis: TSKFis | None = None,
-        gravity_model: Arm | None = None,
+        gravity_nominal: Arm | None = None,
         period: float = 1e-3,
     ) -> None:
         self.fis = fis or thesis_fis()
-        if gains is None and gravity_model is not None and not isinstance(gravity_model, Robot):
+        if gains is None and gravity_nominal is not None and not isinstance(gravity_nominal, Robot):
             gains = FuzzyGains.from_bandwidth(
                 omega=15.0,
                 fis=self.fis,
-                output_scale=1.5 * joint_inertia(gravity_model),
-                joints=gravity_model.nv,
+                output_scale=1.5 * joint_inertia(gravity_nominal),
+                joints=gravity_nominal.nv,
             )
         self.gains = gains or FuzzyGains.from_bandwidth(
             omega=15.0, error_range=(0.04, 0.04, 0.03), fis=self.fis, output_scale=(3.0, 1.5, 5.0)
         )
-        self.joints = _check_joints(self.gains, gravity_model, "the gains")
-        self.gravity_model = gravity_model
+        self.joints = _check_joints(self.gains, gravity_nominal, "the gains")
+        self.gravity_nominal = gravity_nominal
         self.period = _period(period)
 
     def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the fuzzy effort u."""
         u = _fuzzy_u(self.fis, self.gains, q_d - q, v_d - v)
-        tau = u + _gravity(self.gravity_model, q) if self.gravity_model is not None else u
+        tau = u + _gravity(self.gravity_nominal, q) if self.gravity_nominal is not None else u
         return tau, u
 
     def describe(self) -> dict[str, Any]:
@@ -397,7 +397,7 @@ class FuzzyPD(Controller):
             "kind": "fuzzy-pd",
             "period": self.period,
             "gains": self.gains.as_thesis_dict(),
-            "gravity_model": None if self.gravity_model is None else _params_dict(self.gravity_model),
+            "gravity_nominal": None if self.gravity_nominal is None else _params_dict(self.gravity_nominal),
             "fis": _fis_dict(self.fis),
         }
 
@@ -407,17 +407,19 @@ THESIS_PID = ((1800.0, 360.0, 3000.0), (6000.0, 1200.0, 10000.0), (150.0, 30.0, 
 
 
 class PID(Controller):
-    """Decentralised PID, τ = Kp e + Ki ∫e dt + Kd ė (+ g_model(q)); ``u`` is τ without gravity.
+    """Decentralised PID, τ = Kp e + Ki ∫e dt + Kd ė (+ g_nominal(q)); ``u`` is τ without gravity.
 
     Parameters
     ----------
     kp, ki, kd : float or array, optional
         Gains in [N·m/rad, N·m/(rad·s), N·m·s/rad] (N/m, ... for a prismatic joint). Defaults:
         (1800, 360, 3000), (6000, 1200, 10000), (150, 30, 250) for the thesis arm; for any
-        other ``gravity_model`` of n joints, with I the diagonal of :func:`joint_inertia` and
+        other ``gravity_nominal`` of n joints, with I the diagonal of :func:`joint_inertia` and
         ω = 15 rad/s (an assumption), kp = I ω², kd = 2 I ω, ki = kp ω / 5.
-    gravity_model : Arm, optional
-        Adds this model's gravity g(q).
+    gravity_nominal : Arm, optional
+        The controller's model of the arm whose gravity g(q) is added (none: no gravity
+        compensation); it also sets the number of joints and, for an arm other than the
+        thesis arm, the default gains.
     period : float
         Sampling period in [s]; the integral advances by e · period per call.
     """
@@ -427,26 +429,26 @@ class PID(Controller):
         kp: ArrayLike = THESIS_PID[0],
         ki: ArrayLike = THESIS_PID[1],
         kd: ArrayLike = THESIS_PID[2],
-        gravity_model: Arm | None = None,
+        gravity_nominal: Arm | None = None,
         period: float = 1e-3,
     ) -> None:
-        if gravity_model is not None and not isinstance(gravity_model, Robot):  # n-joint defaults
-            inertia, omega = joint_inertia(gravity_model), 15.0
+        if gravity_nominal is not None and not isinstance(gravity_nominal, Robot):  # n-joint defaults
+            inertia, omega = joint_inertia(gravity_nominal), 15.0
             arm = (inertia * omega**2, inertia * omega**3 / 5.0, 2.0 * inertia * omega)
             kp, ki, kd = (a if g is t else g for g, t, a in zip((kp, ki, kd), THESIS_PID, arm, strict=True))
-        n = None if gravity_model is None else gravity_model.nv
+        n = None if gravity_nominal is None else gravity_nominal.nv
         self.kp, self.ki, self.kd = (
             _gain(kp, "kp", n=n),
             _gain(ki, "ki", positive=False, n=n),
             _gain(kd, "kd", positive=False, n=n),
         )
-        self.joints = _check_joints(self.kp, gravity_model, "kp")
+        self.joints = _check_joints(self.kp, gravity_nominal, "kp")
         if not (self.ki.shape[-1] == self.kd.shape[-1] == self.joints):
             raise ParameterError(
                 f"kp, ki and kd must have one value per joint, got shapes "
                 f"{self.kp.shape}, {self.ki.shape}, {self.kd.shape}"
             )
-        self.gravity_model = gravity_model
+        self.gravity_nominal = gravity_nominal
         self.period = _period(period)
         self._integral: Array = np.zeros(self.joints)
 
@@ -460,7 +462,7 @@ class PID(Controller):
         e = q_d - q
         self._integral = self._integral + e * self.period
         u = self.kp * e + self.ki * self._integral + self.kd * (v_d - v)
-        tau = u + _gravity(self.gravity_model, q) if self.gravity_model is not None else u
+        tau = u + _gravity(self.gravity_nominal, q) if self.gravity_nominal is not None else u
         return tau, u
 
     def describe(self) -> dict[str, Any]:
@@ -471,36 +473,36 @@ class PID(Controller):
             "kp": self.kp.tolist(),
             "ki": self.ki.tolist(),
             "kd": self.kd.tolist(),
-            "gravity_model": None if self.gravity_model is None else _params_dict(self.gravity_model),
+            "gravity_nominal": None if self.gravity_nominal is None else _params_dict(self.gravity_nominal),
         }
 
 
 class ComputedTorquePD(Controller):
-    """Classical computed torque, τ = RNEA_model(q, q̇, q̈_d + Kp e + Kd ė) + f_model(q̇).
+    """Classical computed torque, τ = RNEA_nominal(q, q̇, q̈_d + Kp e + Kd ė) + f_nominal(q̇).
 
     ``u`` = Kp e + Kd ė is the acceleration correction in [rad/s²] or [m/s²] per joint;
     defaults give critically damped error dynamics at ω = 25 rad/s on every joint of
-    ``model``. ``batch_dynamics`` as for :class:`FuzzyComputedTorque`.
+    ``nominal``. ``batch_dynamics`` as for :class:`FuzzyComputedTorque`.
     """
 
     def __init__(
         self,
-        model: Arm,
+        nominal: Arm,
         kp: ArrayLike = 625.0,
         kd: ArrayLike = 50.0,
         period: float = 1e-3,
         batch_dynamics: BatchDynamics | None = None,
     ) -> None:
-        self.model = model
-        self.batch_dynamics = _check_backend(batch_dynamics, model)
-        self.kp, self.kd = _gain(kp, "kp", n=model.nv), _gain(kd, "kd", positive=False, n=model.nv)
-        self.joints = _check_joints(self.kp, model, "kp")
+        self.nominal = nominal
+        self.batch_dynamics = _check_backend(batch_dynamics, nominal)
+        self.kp, self.kd = _gain(kp, "kp", n=nominal.nv), _gain(kd, "kd", positive=False, n=nominal.nv)
+        self.joints = _check_joints(self.kp, nominal, "kp")
         self.period = _period(period)
 
     def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the acceleration correction u."""
         u = self.kp * (q_d - q) + self.kd * (v_d - v)
-        return _inverse_dynamics(self.model, self.batch_dynamics, q, v, a_d + u), u
+        return _inverse_dynamics(self.nominal, self.batch_dynamics, q, v, a_d + u), u
 
     def describe(self) -> dict[str, Any]:
         """JSON-ready definition."""
@@ -510,7 +512,7 @@ class ComputedTorquePD(Controller):
             "batch_dynamics": self.batch_dynamics,
             "kp": self.kp.tolist(),
             "kd": self.kd.tolist(),
-            "model": _params_dict(self.model),
+            "nominal": _params_dict(self.nominal),
         }
 
 
@@ -520,9 +522,9 @@ def _period(period: float) -> float:
     return float(period)
 
 
-def _joints_or_none(model: Arm) -> int | None:
+def _joints_or_none(nominal: Arm) -> int | None:
     """``None`` (the thesis defaults) for the thesis arm, else its number of joints."""
-    return None if isinstance(model, Robot) else model.nv
+    return None if isinstance(nominal, Robot) else nominal.nv
 
 
 def _params_dict(robot: Arm) -> dict[str, Any]:

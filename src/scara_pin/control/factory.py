@@ -66,14 +66,14 @@ def make_controller(
         if name == "fuzzy-ct-i":
             return IntegralFuzzyComputedTorque(nominal, limit, fis=fis)
         if name == "fuzzy-pd-i":
-            return IntegralFuzzyPD(limit, fis=fis, gravity_model=nominal)
+            return IntegralFuzzyPD(limit, fis=fis, gravity_nominal=nominal)
         return AdaptiveFuzzyComputedTorque(nominal, limit, fis=fis)
     if name == "fuzzy-ct":
         return FuzzyComputedTorque(nominal, fis=fis)
     if name == "fuzzy-pd":
-        return FuzzyPD(fis=fis, gravity_model=nominal)
+        return FuzzyPD(fis=fis, gravity_nominal=nominal)
     if name == "pid":
-        return PID(gravity_model=nominal)
+        return PID(gravity_nominal=nominal)
     if name == "ct-pd":
         return ComputedTorquePD(nominal)
     raise ParameterError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLERS)}")

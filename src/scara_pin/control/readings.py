@@ -70,7 +70,7 @@ class _Reading(FuzzyComputedTorque):
 
     def __init__(
         self,
-        model: Robot,
+        nominal: Robot,
         omega: ArrayLike = 25.0,
         zeta: ArrayLike = 1.0,
         error_range: ArrayLike = (0.04, 0.04, 0.01),
@@ -78,7 +78,7 @@ class _Reading(FuzzyComputedTorque):
         period: float = 1e-3,
         batch_dynamics: BatchDynamics = "closed-form",
     ) -> None:
-        super().__init__(model, fis=fis, period=period, batch_dynamics=batch_dynamics)
+        super().__init__(nominal, fis=fis, period=period, batch_dynamics=batch_dynamics)
         self.design(_positive(omega, "omega"), _positive(zeta, "zeta"), error_range)
 
     @abstractmethod
@@ -100,8 +100,8 @@ class FuzzyVelocityCorrection(_Reading):
 
     Parameters
     ----------
-    model : Robot
-        The controller's model.
+    nominal : Robot
+        The controller's model of the arm.
     omega : float or array
         Small-signal bandwidth ω in [rad/s] per joint.
     zeta : float or array
@@ -170,7 +170,7 @@ class FuzzyDegreeInputs(FuzzyComputedTorque):
 
     def __init__(
         self,
-        model: Robot,
+        nominal: Robot,
         omega: ArrayLike = 25.0,
         zeta: ArrayLike = 1.0,
         fis: TSKFis | None = None,
@@ -179,7 +179,7 @@ class FuzzyDegreeInputs(FuzzyComputedTorque):
     ) -> None:
         fis = fis or thesis_fis()
         gains = degree_gains(omega, zeta, fis)
-        super().__init__(model, gains=gains, fis=fis, period=period, batch_dynamics=batch_dynamics)
+        super().__init__(nominal, gains=gains, fis=fis, period=period, batch_dynamics=batch_dynamics)
 
     def describe(self) -> dict[str, Any]:
         """JSON-ready definition, with the reading."""
@@ -194,7 +194,7 @@ def _positive(x: ArrayLike, name: str) -> Array:
 
 
 def make_reading(
-    name: str, model: Robot, omega: ArrayLike = 25.0, zeta: ArrayLike = 1.0
+    name: str, nominal: Robot, omega: ArrayLike = 25.0, zeta: ArrayLike = 1.0
 ) -> FuzzyComputedTorque:
     """Build the fuzzy computed-torque loop under the named reading of the FLC output.
 
@@ -202,8 +202,8 @@ def make_reading(
     ----------
     name : {"acceleration", "velocity", "position", "degrees"}
         See the module docstring.
-    model : Robot
-        The controller's model.
+    nominal : Robot
+        The controller's model of the arm.
     omega, zeta
         Small-signal bandwidth [rad/s] and damping, the same for every reading.
 
@@ -213,17 +213,17 @@ def make_reading(
         For an unknown name.
     """
     if name == "acceleration":
-        return FuzzyComputedTorque(model, gains=FuzzyGains.from_bandwidth(omega=omega, zeta=zeta))
+        return FuzzyComputedTorque(nominal, gains=FuzzyGains.from_bandwidth(omega=omega, zeta=zeta))
     if name == "velocity":
-        return FuzzyVelocityCorrection(model, omega=omega, zeta=zeta)
+        return FuzzyVelocityCorrection(nominal, omega=omega, zeta=zeta)
     if name == "position":
-        return FuzzyPositionCorrection(model, omega=omega, zeta=zeta)
+        return FuzzyPositionCorrection(nominal, omega=omega, zeta=zeta)
     if name == "degrees":
-        return FuzzyDegreeInputs(model, omega=omega, zeta=zeta)
+        return FuzzyDegreeInputs(nominal, omega=omega, zeta=zeta)
     raise ParameterError(f"unknown reading {name!r}; choose one of {', '.join(READINGS)}")
 
 
-def make_track_controller(name: str, model: Robot) -> Controller:
+def make_track_controller(name: str, nominal: Robot) -> Controller:
     """:func:`~scara_pin.control.factory.make_controller`, plus ``"fuzzy-ct READING"`` for the readings.
 
     ``"fuzzy-ct velocity"``, ``"fuzzy-ct position"``, ``"fuzzy-ct degrees"`` (and
@@ -237,5 +237,5 @@ def make_track_controller(name: str, model: Robot) -> Controller:
     """
     kind, _, reading = name.partition(" ")
     if kind == "fuzzy-ct" and reading:
-        return make_reading(reading, model)
-    return make_controller(name, model)
+        return make_reading(reading, nominal)
+    return make_controller(name, nominal)

@@ -131,7 +131,7 @@ def _slopes(fis: TSKFis) -> tuple[float, float]:
     return k1, k2
 
 
-def matched_pd(fuzzy: FuzzyPD, gravity_model: Robot | None) -> PID:
+def matched_pd(fuzzy: FuzzyPD, gravity_nominal: Robot | None) -> PID:
     """Return the linear twin of a :class:`FuzzyPD`: a PD with its small-signal gains, no integral.
 
     Kp = G_out k1 G_e, Kd = G_out k2 G_de (k1, k2 the FIS slopes at the origin), plus the same
@@ -139,11 +139,11 @@ def matched_pd(fuzzy: FuzzyPD, gravity_model: Robot | None) -> PID:
     """
     k1, k2 = _slopes(fuzzy.fis)
     g = fuzzy.gains
-    return PID(kp=g.output * k1 * g.error, ki=0.0, kd=g.output * k2 * g.rate, gravity_model=gravity_model)
+    return PID(kp=g.output * k1 * g.error, ki=0.0, kd=g.output * k2 * g.rate, gravity_nominal=gravity_nominal)
 
 
-def make_named_controller(name: str, model: Robot) -> Controller:
-    """Build one of :data:`CONTROLLER_NAMES` with its default gains on ``model``.
+def make_named_controller(name: str, nominal: Robot) -> Controller:
+    """Build one of :data:`CONTROLLER_NAMES` with its default gains on ``nominal``.
 
     Raises
     ------
@@ -151,9 +151,9 @@ def make_named_controller(name: str, model: Robot) -> Controller:
         For an unknown name.
     """
     if name == "pd twin of fuzzy-pd":
-        return matched_pd(FuzzyPD(), model)
+        return matched_pd(FuzzyPD(), nominal)
     if name in CONTROLLER_NAMES:
-        return make_track_controller(name, model)
+        return make_track_controller(name, nominal)
     raise ParameterError(f"unknown controller {name!r}; choose one of {', '.join(CONTROLLER_NAMES)}")
 
 
@@ -322,7 +322,7 @@ def _pair_gains(omegas: Sequence[float]) -> tuple[FuzzyGains, Array, Array]:
 
 def _bank_run(
     plants: list[Robot],
-    model: Robot,
+    nominal: Robot,
     trajectory: Trajectory,
     duration: float,
     omegas: Sequence[float] | None = None,
@@ -330,11 +330,11 @@ def _bank_run(
     """fuzzy-ct and ct-pd on ``plants`` (at rest at q_d(0)), one batch; outcomes per controller."""
     n = len(plants)
     if omegas is None:
-        fuzzy: Controller = FuzzyComputedTorque(model)
-        ctpd: Controller = ComputedTorquePD(model)
+        fuzzy: Controller = FuzzyComputedTorque(nominal)
+        ctpd: Controller = ComputedTorquePD(nominal)
     else:
         g, kp, kd = _pair_gains(omegas)
-        fuzzy, ctpd = FuzzyComputedTorque(model, gains=g), ComputedTorquePD(model, kp=kp, kd=kd)
+        fuzzy, ctpd = FuzzyComputedTorque(nominal, gains=g), ComputedTorquePD(nominal, kp=kp, kd=kd)
     both = plants + plants
     bank = ControllerBank([(fuzzy, n), (ctpd, n)])
     res = simulate_batch(both, bank, trajectory, duration, record="metrics", on_divergence="mark")
@@ -364,11 +364,11 @@ def sensitivity_maps(
     Bandwidth and plant axes (``omega``, ``payload``, ``mass_error``, ``friction_scale``) run
     as one batch; ``amplitude`` and ``frequency`` as one batch per trajectory; ``start`` with
     :func:`~scara_pin.sim.simulation.simulate` (the batch starts at rest). Plants differ from the
-    controller's nominal model only along the plant axes.
+    nominal arm (the controllers' model of it) only along the plant axes.
     """
-    nominal = ScaraParameters()
-    model = _load(nominal)
-    robots: dict[ScaraParameters, Robot] = {nominal: model}
+    params = ScaraParameters()
+    nominal = _load(params)
+    robots: dict[ScaraParameters, Robot] = {params: nominal}
 
     def robot(p: ScaraParameters) -> Robot:
         if p not in robots:
@@ -379,9 +379,9 @@ def sensitivity_maps(
     default = ThesisTrajectory()
     batched = [a for a in axes if a.name in ("omega", "payload", "mass_error", "friction_scale")]
     if batched:
-        plants = [robot(_plant_for(a.name, x, nominal)) for a in batched for x in a.values]
+        plants = [robot(_plant_for(a.name, x, params)) for a in batched for x in a.values]
         omegas = [x if a.name == "omega" else 25.0 for a in batched for x in a.values]
-        f, c = _bank_run(plants, model, default, duration, omegas)
+        f, c = _bank_run(plants, nominal, default, duration, omegas)
         k = 0
         for a in batched:
             n = len(a.values)
@@ -395,7 +395,7 @@ def sensitivity_maps(
                     traj = replace(default, amplitude=(x, x, default.amplitude[2]))
                 else:
                     traj = replace(default, omega=(x, x, default.omega[2]))
-                fi, ci = _bank_run([model], model, traj, duration)
+                fi, ci = _bank_run([nominal], nominal, traj, duration)
                 f += fi
                 c += ci
             results[a.name] = (f, c)
@@ -403,7 +403,7 @@ def sensitivity_maps(
             v_d0 = default(0.0)[1]
             runs = {
                 name: [
-                    _run(model, make_named_controller(name, model), default, duration, v0=v_d0 * x)
+                    _run(nominal, make_named_controller(name, nominal), default, duration, v0=v_d0 * x)
                     for x in a.values
                 ]
                 for name in MAP_CONTROLLERS
@@ -441,22 +441,24 @@ def run_cases(
     trajectory: Trajectory | None = None,
     duration: float = DEFAULT_DURATION,
     *,
-    model: Robot | None = None,
+    nominal: Robot | None = None,
 ) -> dict[tuple[str, str], Outcome]:
-    """Run every controller on every case; the controllers' model is always nominal.
+    """Run every controller on every case; the controllers' model of the arm is always ``nominal``.
+
+    ``nominal`` defaults to the thesis arm with :class:`ScaraParameters` defaults.
 
     Cases that start at rest without an offset share one :func:`simulate_batch` per noise
     setting (a :class:`ControllerBank` of all controllers); the others use
     :func:`simulate`. A run that diverges counts with infinite errors.
     """
     traj = trajectory or ThesisTrajectory()
-    model = model or _load(ScaraParameters())
+    nominal = nominal or _load(ScaraParameters())
     out: dict[tuple[str, str], Outcome] = {}
     batched = [c for c in cases if not c.on_trajectory and not any(c.q_offset)]
     for noise in {repr(c.noise): c.noise for c in batched}.values():
         group = [c for c in batched if repr(c.noise) == repr(noise)]
-        plants = [model if c.plant == model.params else _load(c.plant) for c in group]
-        bank = ControllerBank([(make_named_controller(n, model), len(group)) for n in controllers])
+        plants = [nominal if c.plant == nominal.params else _load(c.plant) for c in group]
+        bank = ControllerBank([(make_named_controller(n, nominal), len(group)) for n in controllers])
         rows = plants * len(controllers)
         res = simulate_batch(
             rows, bank, traj, duration, record="metrics", noise_std=noise, on_divergence="mark"
@@ -468,12 +470,12 @@ def run_cases(
     for c in cases:
         if c in batched:
             continue
-        plant = model if c.plant == model.params else _load(c.plant)
+        plant = nominal if c.plant == nominal.params else _load(c.plant)
         q_d0, v_d0, _ = traj(0.0)
         for name in controllers:
             out[(c.label, name)] = _run(
                 plant,
-                make_named_controller(name, model),
+                make_named_controller(name, nominal),
                 traj,
                 duration,
                 q0=q_d0 + np.asarray(c.q_offset),
@@ -576,10 +578,10 @@ def visited_linearity(
 
 def other_scenarios(duration: float = DEFAULT_DURATION) -> dict[str, Outcome]:
     """fuzzy-ct on the circle and point-to-point scenarios ("different desired trajectory functions")."""
-    model = _load(ScaraParameters())
+    robot = _load(ScaraParameters())
     out = {}
     for name, traj in (("circle", CircleTrajectory()), ("p2p", QuinticTrajectory())):
-        out[name] = _run(model, FuzzyComputedTorque(model), traj, duration)
+        out[name] = _run(robot, FuzzyComputedTorque(robot), traj, duration)
     return out
 
 
