@@ -1,6 +1,8 @@
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -9,6 +11,7 @@ from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
 from scara_pin.control.controllers import PID, FuzzyComputedTorque, FuzzyGains
 from scara_pin.control.factory import make_controller
 from scara_pin.core.exceptions import SimulationDivergedError
+from scara_pin.report.plotting import plot_tracking
 from scara_pin.report.tables import comparison_table, joint_units
 from scara_pin.sim.batch import simulate_batch
 from scara_pin.sim.metrics import REFERENCE_ERRORS, MetricAccumulator, tracking_metrics
@@ -115,6 +118,43 @@ def test_saved_run_reloads_bit_identical(thesis_result: SimulationResult, tmp_pa
     assert back == thesis_result
     assert back.metadata["controller"]["kind"] == "fuzzy-ct"
     assert back.metadata["versions"]["pin"]
+
+
+def test_result_saved_before_the_nominal_rename_still_loads(robot: Robot, tmp_path: Path) -> None:
+    """A run saved by 0.2.0 before the rename ("model" / "gravity_model" keys) loads and plots."""
+    runs = {
+        "fuzzy-ct": simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 0.05),
+        "pid": simulate(robot, PID(gravity_nominal=robot), ThesisTrajectory(), 0.05),
+    }
+    assert runs["fuzzy-ct"].metadata["controller"]["nominal"]["m3"] == robot.params.m3
+    assert runs["pid"].metadata["controller"]["gravity_nominal"]["m3"] == robot.params.m3
+    old_keys = {"nominal": "model", "gravity_nominal": "gravity_model"}
+    for kind, run in runs.items():
+        meta = run.metadata
+        controller = {old_keys.get(k, k): v for k, v in meta["controller"].items()}
+        assert {"model", "gravity_model"} & set(controller)
+        path = tmp_path / f"{kind}.npz"
+        np.savez(  # the layout of SimulationResult.save in 0.2.0, written by hand
+            path,
+            format_version=np.array(1),
+            joint_names=np.array(run.joint_names),
+            metadata=np.array(json.dumps(meta | {"controller": controller}, sort_keys=True)),
+            **{k: getattr(run, k) for k in ("t", "q", "v", "q_d", "v_d", "tau", "u")},
+        )
+        back = SimulationResult.load(path)
+        assert back.metadata["controller"] == controller  # kept as written: nothing reads the old key
+        assert all(np.array_equal(getattr(back, k), getattr(run, k)) for k in ("t", "q", "tau", "u"))
+        metrics = tracking_metrics(back, steady_from=0.02)
+        assert metrics.controller == kind
+        assert metrics.to_dict() == tracking_metrics(run, steady_from=0.02).to_dict()
+        assert plot_tracking(back).get_suptitle().startswith(f"{kind} tracking")
+
+
+@pytest.mark.parametrize(("cls", "old"), [(FuzzyComputedTorque, "model"), (PID, "gravity_model")])
+def test_the_old_keywords_are_gone(robot: Robot, cls: Any, old: str) -> None:
+    """0.2.0 renamed them before its release: no alias, Python's own TypeError names the keyword."""
+    with pytest.raises(TypeError, match=f"unexpected keyword argument '{old}'"):
+        cls(**{old: robot})
 
 
 def test_batch_of_one_equals_simulate(robot: Robot) -> None:
