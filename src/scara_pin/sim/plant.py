@@ -121,7 +121,8 @@ class Plant:
         model, data, aba = r.model, r.data, pin.aba
 
         def free(q: Array, v: Array) -> Array:
-            return cast(Array, aba(model, data, q[0], v[0], tau - visc * v[0], WORLD)[None])
+            v0 = v[0]
+            return cast(Array, aba(model, data, q[0], v0, tau - visc * v0, WORLD)[None])
 
         return free
 

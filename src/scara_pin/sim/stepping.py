@@ -71,7 +71,6 @@ _BLOCK_MIN, _BLOCK_MAX = 8, 512
 """Control samples buffered per metrics update: about ``_BLOCK_VALUES`` values per buffer (B n
 per sample), so that a block stays in cache (measured at B = 1000: 11 µs per sample at 8
 samples a block against 37 µs at 512), within [``_BLOCK_MIN``, ``_BLOCK_MAX``]."""
-"""Control samples of sensor noise drawn per robot at a time (each robot has its own stream)."""
 
 
 def control_samples(duration: float, dt: float, period: float) -> tuple[int, int]:
@@ -223,7 +222,7 @@ class _State:
         if not self.any_stuck:  # every joint slipping: the smooth path, no mode bookkeeping
             f = self._free
             q1, v1 = _scheme_step(self.scheme, f, q, v, f(q, v), h)
-            if self._directions is not None and self._clear(q1[0].tolist(), v1[0].tolist()):
+            if self._directions is not None and self._clear(q1.tolist()[0], v1.tolist()[0]):
                 self.q, self.v = q1, v1
                 return
             np.multiply(d, v1, out=self._gap_v)
@@ -480,7 +479,8 @@ def run_loop(
             tau_cmd, u = compute(q[0], v[0], qd_rows[k], vd_rows[k], ad_rows[k])
         else:
             tau_cmd, u = compute(q, v, qd_rows[k], vd_rows[k], ad_rows[k])
-        np.minimum(np.maximum(tau_cmd, neg_limit), limit, out=tau)
+        np.maximum(tau_cmd, neg_limit, out=tau)  # saturation, in place
+        np.minimum(tau, limit, out=tau)
         if any_dead:
             tau[~alive] = 0.0
         state.tau_changed()
