@@ -12,7 +12,8 @@ import pytest
 
 from scara_pin import load_robot
 from scara_pin.control.factory import make_controller
-from scara_pin.core.exceptions import ParameterError, StateError, URDFError
+from scara_pin.core.exceptions import LimitExceededError, ParameterError, StateError, URDFError
+from scara_pin.core.limits import raised_limits
 from scara_pin.model.arm import Arm
 from scara_pin.model.arms import load_arm
 from scara_pin.sim.result import SimulationResult
@@ -225,3 +226,30 @@ def test_cli_track_of_an_arm_writes_its_html(tmp_path: Path, capsys: pytest.Capt
     assert main([*args, "--html", str(tmp_path / "ur5.png")]) == 2  # checked before the run
     assert "cannot be a '.png' file" in capsys.readouterr().err
     assert not (tmp_path / "ur5.png").exists()
+
+
+def test_huge_mesh_is_refused_before_pinocchio_reads_it(layout: Path) -> None:
+    huge = layout / "pkg" / "meshes" / "huge.stl"
+    with huge.open("wb") as f:  # a sparse 300 MiB file: its size, not its bytes, is what counts
+        f.truncate(300 * 2**20)
+    arm = load_arm(_arm_urdf(layout, "package://pkg/meshes/huge.stl", "../meshes/tip.stl"))
+    match = r"2 mesh files .* 3\.14\d*e\+08 bytes, above the limit mesh_bytes"
+    with pytest.raises(LimitExceededError, match=match):
+        arm.visual_model  # noqa: B018 - the lazy property reads the meshes
+
+
+def test_textures_count_towards_the_mesh_bytes_of_a_page(layout: Path, tmp_path: Path) -> None:
+    meshes = layout / "pkg" / "meshes"
+    arm = load_arm(_arm_urdf(layout, "package://pkg/meshes/inside.dae", "../meshes/tip.stl"))
+    files = sum((meshes / f).stat().st_size for f in ("inside.dae", "tip.stl"))
+    out = tmp_path / "page.html"
+    with (  # the meshes fit, their texture does not
+        raised_limits(mesh_bytes=files),
+        pytest.raises(LimitExceededError, match=r"3 mesh and texture files of the scene"),
+    ):
+        export_html(_held(arm), out, robot=arm)
+    assert not out.exists()
+    limit = files + (meshes / "skin.png").stat().st_size
+    with raised_limits(mesh_bytes=limit):
+        export_html(_held(arm), out, robot=arm)
+    assert out.stat().st_size > 100_000

@@ -90,6 +90,12 @@ LIMITS: dict[str, Limit] = {
         ),
         Limit("keyframes", 100_000, "keyframes", "animation keyframes of an HTML export, duration × fps"),
         Limit(
+            "mesh_bytes",
+            256 * 2**20,
+            "bytes",
+            "mesh files and textures a visual model reads and an HTML export embeds (Panda: 13.4 MiB)",
+        ),
+        Limit(
             "npz_array_elements",
             50_000_000,
             "elements",

@@ -24,7 +24,7 @@ import math
 import os
 import sys
 import tempfile
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from os import PathLike
 from pathlib import Path
@@ -42,6 +42,7 @@ __all__ = [
     "check_parsers_agree",
     "checked_models",
     "inertia_problems",
+    "mesh_files",
     "parse_xml",
     "pinocchio_model",
     "pinocchio_visual_model",
@@ -251,6 +252,28 @@ def pinocchio_model(text: str, *, source: str = "<string>") -> Any:
     return _pinocchio_call(lambda: pin.buildModelFromXML(text), f"Pinocchio rejected URDF '{source}'")
 
 
+def mesh_files(text: str, package_dirs: Sequence[str]) -> list[str]:
+    """Real paths of the mesh files the ``<visual>`` elements of URDF text name and that exist.
+
+    Looked up as Pinocchio does: ``package://NAME/rest`` as ``DIR/NAME/rest`` in each of
+    ``package_dirs``, ``file://`` and absolute paths as they are, relative ones in each of
+    ``package_dirs``; the first that exists, each file once.
+    """
+    found: dict[str, None] = {}
+    for visual in parse_xml(text).iter("visual"):
+        for mesh in visual.iter("mesh"):
+            name = str(mesh.get("filename") or "")
+            if name.startswith("package://"):  # NAME/rest, looked up in the package folders
+                name = name[len("package://") :]
+            elif name.startswith("file://"):
+                name = name[len("file://") :]
+            candidates = [name] if os.path.isabs(name) else [os.path.join(d, name) for d in package_dirs]
+            real = next((os.path.realpath(c) for c in candidates if os.path.isfile(c)), None)
+            if real is not None:
+                found[real] = None
+    return list(found)
+
+
 def pinocchio_visual_model(model: Any, text: str, *, package_dirs: list[str] | None = None) -> Any:
     """Build the visual ``pinocchio.GeometryModel`` of checked URDF text.
 
@@ -258,9 +281,15 @@ def pinocchio_visual_model(model: Any, text: str, *, package_dirs: list[str] | N
     ------
     URDFError
         If Pinocchio cannot build the geometry (e.g. a mesh file it cannot find).
+    LimitExceededError
+        If the mesh files the visuals name exceed the limit ``mesh_bytes`` (checked before
+        Pinocchio reads them).
     """
     import pinocchio as pin
 
+    files = mesh_files(text, package_dirs or [])
+    size = sum(os.path.getsize(f) for f in files)
+    check_limit("mesh_bytes", size, f"the {len(files)} mesh files of the URDF's visuals")
     return _pinocchio_call(
         lambda: pin.buildGeomFromUrdfString(
             model, text, pin.GeometryType.VISUAL, package_dirs=package_dirs or []

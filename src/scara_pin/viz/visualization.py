@@ -19,8 +19,8 @@ names and of every texture image a DAE mesh names. Only files under the URDF's o
 the roots its ``package://`` meshes resolved to (for example-robot-data's arms, its
 ``example-robot-data`` folder) are accepted (after resolving symbolic links and ``..``); others
 are refused with a :class:`~scara_pin.core.exceptions.URDFError` unless the caller lists their
-directories in ``mesh_dirs``. Animations are bounded by the limit ``keyframes``
-(:mod:`scara_pin.core.limits`).
+directories in ``mesh_dirs``. Animations are bounded by the limit ``keyframes``, the mesh and
+texture bytes a page embeds by ``mesh_bytes`` (:mod:`scara_pin.core.limits`).
 """
 
 from __future__ import annotations
@@ -172,6 +172,8 @@ def check_mesh_paths(geometry: Any, robot: Arm, mesh_dirs: Sequence[str | PathLi
     URDFError
         Naming the first mesh (or texture image of a DAE mesh) outside every allowed
         directory, or a ``package://`` mesh whose path climbs out of its package with ``..``.
+    LimitExceededError
+        If the mesh and texture files together exceed the limit ``mesh_bytes``.
     """
     roots = [os.path.realpath(d) for d in _dirs(mesh_dirs)]
     if robot.urdf_path is not None:
@@ -189,9 +191,12 @@ def check_mesh_paths(geometry: Any, robot: Arm, mesh_dirs: Sequence[str | PathLi
             for o in meshes
             if rest and o.meshPath.endswith(f"{package}/{rest}")
         ]
+    embedded: dict[str, int] = {}
     for o in meshes:
         for kind, name in [("mesh file", o.meshPath), *(("texture", t) for t in _dae_images(o.meshPath))]:
             real = os.path.realpath(name)
+            if os.path.isfile(real):
+                embedded[real] = os.path.getsize(real)
             if not _under(real, roots):
                 raise URDFError(
                     f"visual '{o.name}' uses the {kind} '{name}' (really '{real}'), outside the "
@@ -199,6 +204,8 @@ def check_mesh_paths(geometry: Any, robot: Arm, mesh_dirs: Sequence[str | PathLi
                     "an HTML export carry the bytes of every mesh, so other files are refused. If it "
                     f"may be shared, allow its directory: mesh_dirs=['{os.path.dirname(real)}']"
                 )
+    size = sum(embedded.values())
+    check_limit("mesh_bytes", size, f"the {len(embedded)} mesh and texture files of the scene")
 
 
 def _dae_images(mesh: str) -> list[str]:
