@@ -38,10 +38,21 @@ def test_track_any_urdf_and_the_controllers_side_by_side(capsys: pytest.CaptureF
     assert main(["track", "--urdf", ur5, "--duration", "1", "--compare", "--motion", "p2p"]) == 0
     text = capsys.readouterr().out
     assert "shoulder_pan_joint" in text and "ct-pd (this run)" in text
+    # the thesis's published errors are about its own arm and trajectory: not printed beside a UR5
+    assert "(published)" not in text and "0.012" not in text
+    # the columns line up under their headings whatever the joint names' length
+    lines = text.splitlines()
+    for head in (i for i, line in enumerate(lines) if line.startswith(("joint ", "controller / source"))):
+        end = lines[head].index("max|e|") + len("max|e|")
+        rows = [r for r in lines[head + 1 :] if "_joint" in r][:6]
+        assert len(rows) == 6
+        assert all(r[end - 1].isdigit() and r[end] == " " for r in rows)  # a number ends there
     circle = ["track", "--robot", "ur5", "--motion", "circle", "--frame", "tool0", "--amplitude", "0.05"]
     assert main([*circle, "--duration", "0.5", "--json"]) == 0
-    run = json.loads(capsys.readouterr().out)["run"]
+    out = json.loads(capsys.readouterr().out)
+    run = out["run"]
     assert run["trajectory"]["kind"] == "ArmCircle" and run["trajectory"]["ik_error"] < 1e-8
+    assert "thesis_unit_note" not in out and all("thesis_comparison" not in j for j in out["joints"])
 
 
 @pytest.mark.parametrize(

@@ -197,9 +197,9 @@ def track_arm(args: argparse.Namespace) -> int:
         "assumptions": "home configuration, armature 0, g0 = 9.81 m/s², friction absent from the URDF = 0",
     }
     if args.json:
-        out = {"run": header, **metrics_json(metrics, units)}
+        out = {"run": header, **metrics_json(metrics, units, published=False)}
         if args.compare:
-            out["comparison"] = [metrics_json(m, units) for _, m in runs[1:]]
+            out["comparison"] = [metrics_json(m, units, published=False) for _, m in runs[1:]]
         print(finite_json(out))
     else:
         print(
@@ -212,5 +212,5 @@ def track_arm(args: argparse.Namespace) -> int:
         print(metric_table(metrics, units))
         if args.compare:
             print()
-            print(comparison_table([m for _, m in runs], units))
+            print(comparison_table([m for _, m in runs], units, published=False))
     return 0

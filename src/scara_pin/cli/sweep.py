@@ -130,7 +130,8 @@ def _joint_units(arm: Any) -> tuple[Any, ...]:
     return (REVOLUTE, REVOLUTE, PRISMATIC) if arm is None else joint_units(arm)
 
 
-def _evaluation(ev: Any, units: tuple[Any, ...]) -> dict[str, Any]:
+def _evaluation(ev: Any, units: tuple[Any, ...], published: bool) -> dict[str, Any]:
+    """JSON of one gain set's evaluation; ``published``: beside the thesis's figures (its arm only)."""
     from ..report.tables import metrics_json
 
     steady = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
@@ -140,7 +141,7 @@ def _evaluation(ev: Any, units: tuple[Any, ...]) -> dict[str, Any]:
         "steady_max_abs_position_error": steady.tolist(),  # per joint, worst plant
         "steady_max_abs_position_error_units": [u.position for u in units],
         "within_limits": ev.within_limits,
-        "metrics": [metrics_json(m, units) for m in ev.metrics],
+        "metrics": [metrics_json(m, units, published=published) for m in ev.metrics],
     }
 
 
@@ -199,8 +200,8 @@ def _tune(args: argparse.Namespace) -> int:
             "history": res.history.tolist(),
             "gains": gains,
             **point,
-            "before": _evaluation(res.before, units),
-            "after": _evaluation(res.after, units),
+            "before": _evaluation(res.before, units, nominal is None),
+            "after": _evaluation(res.after, units, nominal is None),
             "units": {
                 "payload": "kg",
                 "mass_error": "-",

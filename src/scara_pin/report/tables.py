@@ -97,22 +97,29 @@ def _check(m: TrackingMetrics, units: Sequence[JointUnits]) -> None:
         raise ParameterError(f"need one JointUnits per joint ({len(m.joints)}), got {len(units)}")
 
 
+def _name_width(m: TrackingMetrics) -> int:
+    """Width of the joint column: the longest joint name plus two spaces, at least 8."""
+    return max(8, *(len(j.name) + 2 for j in m.joints))
+
+
 def metric_table(m: TrackingMetrics, units: Sequence[JointUnits]) -> str:
     """Per-joint table of one run, each joint's values in its own units.
 
     Columns: max |e| and RMS e over the run and max |e| for t ≥ ``m.steady_from`` in the
     position unit, max |ė| in the velocity unit, max |τ| and the effort limit in the effort unit.
+    The joint column is as wide as the longest joint name (UR5's ``shoulder_lift_joint``).
     """
     _check(m, units)
     ss = f"t≥{m.steady_from:g}s"
+    w = _name_width(m)
     head = (
-        f"{'joint':<8}{'max|e|':>11}{'rms e':>11}{f'max|e| {ss}':>14}  {'unit':<5}"
+        f"{'joint':<{w}}{'max|e|':>11}{'rms e':>11}{f'max|e| {ss}':>14}  {'unit':<5}"
         f"{'max|ė|':>11}  {'unit':<6}{'max|τ|':>9}{'limit':>8}  unit"
     )
     rows = [head]
     for j, u in zip(m.joints, units, strict=True):
         rows.append(
-            f"{j.name:<8}{j.max_abs_position_error:>11.3e}{j.rms_position_error:>11.3e}"
+            f"{j.name:<{w}}{j.max_abs_position_error:>11.3e}{j.rms_position_error:>11.3e}"
             f"{j.steady_max_abs_position_error:>14.3e}  {u.position:<5}"
             f"{j.max_abs_velocity_error:>11.3e}  {u.velocity:<6}"
             f"{j.max_abs_torque:>9.3g}{j.effort_limit:>8.3g}  {u.effort}"
@@ -120,62 +127,76 @@ def metric_table(m: TrackingMetrics, units: Sequence[JointUnits]) -> str:
     return "\n".join(rows)
 
 
-def comparison_table(runs: Sequence[TrackingMetrics], units: Sequence[JointUnits]) -> str:
+def comparison_table(
+    runs: Sequence[TrackingMetrics], units: Sequence[JointUnits], *, published: bool = True
+) -> str:
     """Tabulate runs side by side, per joint, beside the published errors of the thesis and its references.
 
     One row per run and joint (never a maximum across joints of different units; runs of
     several scenarios are labelled with theirs) with a
     ``≤ 0.012`` verdict against the thesis; the published rows carry no unit because the
     thesis gives none (:data:`THESIS_UNIT_NOTE` is printed under the table).
+    ``published=False`` leaves the thesis's figures out (for any arm other than the thesis
+    arm, whose runs they do not describe): the runs alone, no verdict.
     """
     if not runs:
         raise ParameterError("comparison_table needs at least one run")
     for m in runs:
         _check(m, units)
     ss = f"t≥{runs[0].steady_from:g}s"
+    w = max(_name_width(m) for m in runs)
+    verdict_head = f"  ≤ {_THESIS_ERROR:g}?" if published else ""
     rows = [
-        f"{'controller / source':<46}{'joint':<8}{'max|e|':>11}{f'max|e| {ss}':>14}  {'unit':<9}"
-        f"{'max|ė|':>11}  {'unit':<9}  ≤ {_THESIS_ERROR:g}?"
+        f"{'controller / source':<46}{'joint':<{w}}{'max|e|':>11}{f'max|e| {ss}':>14}  {'unit':<9}"
+        f"{'max|ė|':>11}  {'unit':<9}{verdict_head}".rstrip()
     ]
     several = len({m.scenario for m in runs}) > 1
     for m in runs:
         label = f"{m.controller}{f' on {m.scenario}' if several else ''} (this run)"
         for j, u in zip(m.joints, units, strict=True):
-            verdict = "yes" if j.max_abs_position_error <= _THESIS_ERROR else "no"
+            verdict = ("  yes" if j.max_abs_position_error <= _THESIS_ERROR else "  no") if published else ""
             rows.append(
-                f"{label:<46}{j.name:<8}{j.max_abs_position_error:>11.3e}"
+                f"{label:<46}{j.name:<{w}}{j.max_abs_position_error:>11.3e}"
                 f"{j.steady_max_abs_position_error:>14.3e}  {u.position:<9}"
-                f"{j.max_abs_velocity_error:>11.3e}  {u.velocity:<9}  {verdict}"
+                f"{j.max_abs_velocity_error:>11.3e}  {u.velocity:<9}{verdict}".rstrip()
             )
+    if not published:
+        return "\n".join(rows)
     for name, (pos, vel) in REFERENCE_ERRORS.items():
         rows.append(
-            f"{name + ' (published)':<46}{'all':<8}{pos:>11.3g}{'-':>14}  {'unstated':<9}"
+            f"{name + ' (published)':<46}{'all':<{w}}{pos:>11.3g}{'-':>14}  {'unstated':<9}"
             f"{(f'{vel:.3g}' if vel else '-'):>11}  {'unstated' if vel else '':<9}".rstrip()
         )
     rows.append(f"unit: {THESIS_UNIT_NOTE}")
     return "\n".join(rows)
 
 
-def metrics_json(m: TrackingMetrics, units: Sequence[JointUnits]) -> dict[str, Any]:
+def metrics_json(
+    m: TrackingMetrics, units: Sequence[JointUnits], *, published: bool = True
+) -> dict[str, Any]:
     """``m.to_dict()`` with units: each joint object gets ``units`` and the thesis comparison.
 
     Every number carries a unit: per joint ``units`` (position, velocity, effort) and
     ``thesis_comparison`` (the published 0.012, its unit ``null`` as in the thesis, the reading
     used, and whether the joint's max |e| is within it); at the top level ``steady_from_unit``
-    and ``steady_max_abs_position_error_units``, one per joint.
+    and ``steady_max_abs_position_error_units``, one per joint. ``published=False`` (any arm
+    other than the thesis arm) leaves out ``thesis_comparison`` and ``thesis_unit_note``.
     """
     _check(m, units)
     out = m.to_dict()
-    for joint, metrics, u in zip(out["joints"], m.joints, units, strict=True):
+    for joint, u in zip(out["joints"], units, strict=True):
         joint["units"] = u.to_dict()
+    out["steady_from_unit"] = "s"
+    out["steady_max_abs_position_error_units"] = [u.position for u in units]
+    if not published:
+        return out
+    for joint, metrics, u in zip(out["joints"], m.joints, units, strict=True):
         joint["thesis_comparison"] = {
             "published_max_abs_position_error": _THESIS_ERROR,
             "published_unit": None,
             "read_as": u.position,
             "within": metrics.max_abs_position_error <= _THESIS_ERROR,
         }
-    out["steady_from_unit"] = "s"
-    out["steady_max_abs_position_error_units"] = [u.position for u in units]
     out["thesis_unit_note"] = THESIS_UNIT_NOTE
     return out
 
