@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from scara_pin import URDF_PATH
 from scara_pin.cli.main import main
 from scara_pin.model.arms import ROBOTS, load_arm
 from scara_pin.model.model_checks import example_robot_urdf
@@ -90,6 +91,13 @@ def test_play_a_saved_arm_result_as_html(tmp_path: Path, capsys: pytest.CaptureF
     export_html(SimulationResult.load(saved), same, robot=load_arm("ur5"), frame="tool0")
     cli, api = page.stat().st_size, same.stat().st_size  # equal but for meshcat's random object ids
     assert abs(cli - api) <= 1e-4 * api and cli > 5_000_000  # the UR5's meshes are embedded
-    assert main(["play", str(saved), "--html", str(tmp_path / "thesis.html")]) == 2  # not the thesis arm
+    # without --robot, the arm its metadata names is drawn
+    auto = tmp_path / "auto.html"
+    assert main(["play", str(saved), "--frame", "tool0", "--html", str(auto)]) == 0
+    assert "the result is of the arm 'ur5' (its metadata)" in capsys.readouterr().err
+    assert abs(auto.stat().st_size - api) <= 1e-4 * api
+    # the thesis arm named explicitly: refused, with the hint
+    thesis = ["--urdf", str(URDF_PATH), "--html", str(tmp_path / "thesis.html")]
+    assert main(["play", str(saved), *thesis]) == 2
     assert "--robot NAME" in capsys.readouterr().err
-    assert main(["play", str(saved), "--frame", "tool0", "--html", str(page)]) == 2
+    assert main(["play", str(saved), "--urdf", str(URDF_PATH), "--frame", "tool0", "--html", str(page)]) == 2

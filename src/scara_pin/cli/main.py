@@ -300,7 +300,7 @@ def _track(args: argparse.Namespace) -> int:
 
 
 def _play(args: argparse.Namespace) -> int:
-    from ..model.arms import load_arm
+    from ..model.arms import ROBOTS, load_arm
     from ..sim.result import SimulationResult
     from ..thesis.robot import load_robot
     from ..viz.visualization import Viewer, export_html
@@ -319,8 +319,15 @@ def _play(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.speed) and args.speed > 0.0):
         raise ParameterError(f"--speed must be a finite factor > 0, got {args.speed}")
     result = SimulationResult.load(args.result)
-    if args.robot or args.arm_urdf:
-        robot = load_arm(args.robot or args.arm_urdf)
+    arm = args.robot or args.arm_urdf
+    if arm is None and args.urdf is None:  # a result of a named arm says which (never its stored path)
+        plant = result.metadata.get("plant")
+        stored = plant.get("name") if isinstance(plant, dict) else None
+        if isinstance(stored, str) and stored in ROBOTS:
+            arm = stored
+            print(f"the result is of the arm '{stored}' (its metadata): drawing that arm", file=sys.stderr)
+    if arm is not None:
+        robot = load_arm(arm)
     else:
         if args.frame:
             raise ParameterError("--frame applies to a generic arm: give --robot NAME or --arm-urdf PATH")
@@ -488,7 +495,11 @@ def _parser() -> argparse.ArgumentParser:
     arm.add_argument(
         "--urdf", metavar="PATH", help="thesis-arm URDF the result was produced with (default: shipped arm)"
     )
-    arm.add_argument("--robot", choices=tuple(ROBOTS), help="the named arm a `track --robot` result is of")
+    arm.add_argument(
+        "--robot",
+        choices=tuple(ROBOTS),
+        help="the named arm a `track --robot` result is of (default: the one its metadata names)",
+    )
     arm.add_argument("--arm-urdf", metavar="PATH", help="the URDF of the generic arm the result is of")
     ply.add_argument("--frame", help="frame whose path is drawn for a generic arm (default: its last link)")
     ply.set_defaults(func=_play)
