@@ -10,10 +10,11 @@ import pytest
 from scara_pin import Robot, ScaraParameters, load_robot
 from scara_pin.control.controllers import FuzzyComputedTorque
 from scara_pin.control.factory import CONTROLLERS, make_controller
+from scara_pin.core.exceptions import ParameterError
 from scara_pin.sim.metrics import tracking_metrics
 from scara_pin.sim.reference import agreement, simulate_reference
 from scara_pin.sim.simulation import simulate
-from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.sim.trajectory import JointSinusoid, ThesisTrajectory
 
 
 @pytest.mark.parametrize(
@@ -47,3 +48,17 @@ def test_default_engine_agrees_with_the_reference(robot: Robot, name: str) -> No
     assert not bad, bad
     if name == "fuzzy-ct":  # the stick-slip floor of the thesis loop is really there
         assert ref.joints[1].steady_max_abs_position_error > 1e-4
+
+
+def test_reference_refuses_a_run_that_leaves_the_stroke(robot: Robot) -> None:
+    # joint 3 (prismatic, stroke [-0.1, 0.3] m) asked to reach 0.28 + 0.05 = 0.33 m
+    out = JointSinusoid(center=(0.0, 0.0, 0.28), amplitude=(0.0, 0.0, 0.05), omega=(0.0, 0.0, 5.0))
+    stroke = r"joint 'joint3' leaves its stroke \[-0\.1, 0\.3\] at t = 0\.0\d* s"
+    with pytest.raises(ParameterError, match=stroke):
+        simulate_reference(robot, FuzzyComputedTorque(robot), out, 0.3)
+    # inside the stroke the same motion runs, and the engine (its end stops never touched) agrees
+    inside = JointSinusoid(center=(0.0, 0.0, 0.2), amplitude=(0.0, 0.0, 0.05), omega=(0.0, 0.0, 5.0))
+    ref = simulate_reference(robot, FuzzyComputedTorque(robot), inside, 0.3)
+    run = simulate(robot, FuzzyComputedTorque(robot), inside, 0.3)
+    checks = agreement(tracking_metrics(run), tracking_metrics(ref))
+    assert all(c.converged for c in checks if c.metric == "max_abs_position_error"), checks

@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..control.controllers import Controller
-from ..core.exceptions import MissingDependencyError
+from ..core.exceptions import MissingDependencyError, ParameterError
 from ..thesis.robot import Robot
 from .batch import initial_state, run_metadata
 from .metrics import STEADY_FROM, MetricAccumulator, TrackingMetrics
@@ -52,7 +52,7 @@ def simulate_reference(
     ----------
     robot, controller, trajectory, duration, q0, v0
         As for :func:`~scara_pin.sim.simulation.simulate` (no sensor noise, and no end stops:
-        compare runs that stay inside the joints' stroke).
+        compare runs that stay inside the joints' stroke; one that leaves it is refused).
     rtol, atol : float
         Tolerances of ``solve_ivp`` (DOP853).
     steady_from : float
@@ -62,6 +62,12 @@ def simulate_reference(
     -------
     SimulationResult
         Samples at the control instants, like :func:`~scara_pin.sim.simulation.simulate`.
+
+    Raises
+    ------
+    ParameterError
+        If a joint leaves its position limits: the engine would stop it there (end stops),
+        the reference has none, so the two would not be comparable.
     """
     try:
         from scipy.integrate import solve_ivp  # type: ignore[import-untyped]
@@ -77,6 +83,7 @@ def simulate_reference(
     stuck = v == 0.0
     d = np.where(stuck, 0.0, np.sign(v))
     limit = plant.effort_limit[0]
+    lower, upper = plant.position_lower[0], plant.position_upper[0]
     Q, V, TAU, U = (np.empty((K + 1, n)) for _ in range(4))
     controller.reset(None)
     events = 0
@@ -119,6 +126,7 @@ def simulate_reference(
                     kinds.append(("stop", j))
             x0 = np.concatenate((q[0], v[0]))
             sol = solve_ivp(rhs, (t0, t1), x0, method="DOP853", rtol=rtol, atol=atol, events=fns)
+            _check_stroke(sol.t, sol.y[:n], lower, upper, robot.joint_names)
             x = sol.y[:, -1]
             q[0], v[0] = x[:n], x[n:]
             t0 = float(sol.t[-1])
@@ -157,6 +165,18 @@ def simulate_reference(
         noise_std=None,
     )[0]
     return SimulationResult(t, Q, V, q_d, v_d, TAU, U, joint_names=robot.joint_names, metadata=meta)
+
+
+def _check_stroke(t: Array, q: Array, lower: Array, upper: Array, names: tuple[str, ...]) -> None:
+    """Refuse a reference run whose positions ``q`` (n, samples) leave [``lower``, ``upper``]."""
+    outside = (q < lower[:, None]) | (q > upper[:, None])
+    if outside.any():
+        j, i = (int(x) for x in np.argwhere(outside)[0])
+        raise ParameterError(
+            f"joint '{names[j]}' leaves its stroke [{lower[j]:.6g}, {upper[j]:.6g}] at t = {t[i]:.6g} s "
+            f"(q = {q[j, i]:.6g}): the reference has no end stops, so it is not comparable with the "
+            "engine there; compare runs that stay inside the stroke, or the engine with end_stops=False"
+        )
 
 
 CONVERGED_REL = 0.02
