@@ -114,6 +114,41 @@ def test_a_default_row_equals_track_robot(capsys: pytest.CaptureFixture[str]) ->
             assert table[f"{metric}_{j}"][0] == pytest.approx(joint[metric], rel=1e-12, abs=1e-15)
 
 
+def test_the_motion_keys_set_the_arms_sinusoid(tmp_path: Path) -> None:
+    spec = tmp_path / "motion.toml"
+    spec.write_text(
+        '[sweep]\nrobot = "ur5"\nduration = 0.3\namplitude = 0.1\nfrequency = 3\n[grid]\npayload = [0.0]\n'
+    )
+    loaded = load_spec(spec)
+    assert loaded.motion == (0.1, 3.0) and loaded.to_dict()["sweep"]["frequency"] == 3.0
+    table = run_sweep(loaded, progress=False)
+    nominal = load_arm("ur5")
+    motion = JointSinusoid.around(nominal.params.home, 0.1, 3.0)
+    m = simulate_batch([nominal], FuzzyComputedTorque(nominal), motion, 0.3, record="metrics").metrics
+    for j in range(6):
+        assert table[f"max_abs_position_error_{j + 1}"][0] == m.max_abs_position_error[0, j]  # to the bit
+    # unset, the defaults of track --robot, and the canonical form (the store's hash) does not change
+    plain = SweepSpec({"payload": [0.0]}, robot="ur5", duration=0.3)
+    assert plain.motion == (0.2, 1.0) and "amplitude" not in plain.to_dict()["sweep"]
+    assert SweepSpec.from_dict(plain.to_dict()).spec_hash == plain.spec_hash
+    assert SweepSpec.from_dict(loaded.to_dict()).spec_hash == loaded.spec_hash != plain.spec_hash
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"amplitude": 0.1}, "sets a generic arm's motion"),  # the thesis arm
+        ({"robot": "ur5", "amplitude": -0.1}, "must be a finite number > 0"),
+        ({"robot": "ur5", "frequency": float("nan")}, "must be a finite number > 0"),
+        ({"robot": "ur5", "frequency": True}, "must be a finite number > 0"),
+        ({"robot": "ur5", "amplitude": 5.0}, "leaves the joint limits"),
+    ],
+)
+def test_bad_motion_keys_are_refused(kwargs: dict[str, Any], message: str) -> None:
+    with pytest.raises(SweepSpecError, match=message):
+        SweepSpec({"payload": [0.0]}, duration=0.3, **kwargs)
+
+
 def test_per_joint_gains_friction_and_the_urdf_key(tmp_path: Path) -> None:
     urdf = tmp_path / "arm" / "ur5_friction.urdf"
     urdf.parent.mkdir()

@@ -313,7 +313,7 @@ def run_chunk(task: ChunkTask) -> dict[str, NDArray[Any]]:
         if nominal is None:
             trajectory = scenario(name, ScaraParameters())
         else:
-            trajectory = arm_motion(nominal, name, duration=spec.duration)
+            trajectory = arm_motion(nominal, name, *spec.motion, duration=spec.duration)
         m = rollouts(
             cast(Any, [plants[i] for i in idx]),
             stack_gains([gains[i] for i in idx]),

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from functools import cache
 from os import PathLike
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -37,7 +37,7 @@ from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinEr
 from ..core.limits import check_limit, check_steps
 from ..model.arm import Arm
 from ..model.arms import load_arm, with_mass_scale
-from ..sim.trajectory import ARM_MOTIONS, arm_motion
+from ..sim.trajectory import ARM_AMPLITUDE, ARM_FREQUENCY, ARM_MOTIONS, arm_motion
 from ..sim.trajectory import scenario as make_scenario
 from .variables import (
     BANDWIDTH_DEFAULTS,
@@ -59,6 +59,8 @@ __all__ = ["SweepSpec", "load_spec"]
 _SWEEP_KEYS = ("scenario", "duration", "dt", "chunk_size")
 _ARM_KEYS = ("robot", "urdf")
 """``[sweep]`` keys naming a generic arm (at most one; absent: the thesis arm)."""
+_MOTION_KEYS = ("amplitude", "frequency")
+"""``[sweep]`` keys of a generic arm's motion (:func:`~scara_pin.sim.trajectory.arm_motion`)."""
 _PERIOD = FuzzyComputedTorque.period
 """Sampling period of the thesis loop in [s] (1 kHz): dt must divide it."""
 
@@ -133,6 +135,11 @@ class SweepSpec:
     robot, urdf : str, optional
         A generic arm instead of the thesis arm: a name of :data:`scara_pin.model.arms.ROBOTS`
         or a URDF file (at most one of them). It is loaded when the spec is built.
+    amplitude, frequency : float, optional
+        A generic arm's motion (:func:`~scara_pin.sim.trajectory.arm_motion`): amplitude in
+        [rad or m] per joint (the radius [m] of ``circle``) and frequency in [rad/s]; unset, the
+        defaults of ``scara-pin track --robot`` (0.2, 1.0). Not for the thesis arm, whose
+        scenarios are the thesis's.
     """
 
     grid: tuple[tuple[str, tuple[Value, ...]], ...]
@@ -144,6 +151,8 @@ class SweepSpec:
     chunk_size: int
     robot: str | None
     urdf: str | None
+    amplitude: float | None
+    frequency: float | None
 
     def __init__(
         self,
@@ -157,6 +166,8 @@ class SweepSpec:
         chunk_size: int = 250,
         robot: str | None = None,
         urdf: str | None = None,
+        amplitude: float | None = None,
+        frequency: float | None = None,
     ) -> None:
         for key, given in (("robot", robot), ("urdf", urdf)):
             if given is not None and not (isinstance(given, str) and given):
@@ -173,6 +184,19 @@ class SweepSpec:
                 _loaded(self.source)
             except ScaraPinError as e:
                 raise SweepSpecError(f"sweep.{'robot' if robot else 'urdf'} {self.source!r}: {e}") from e
+        motion: tuple[tuple[str, object], ...] = (("amplitude", amplitude), ("frequency", frequency))
+        for key, value in motion:
+            if value is not None:
+                if self.source is None:
+                    raise SweepSpecError(
+                        f"sweep.{key} sets a generic arm's motion; the thesis arm's scenarios are the "
+                        "thesis's (name robot or urdf, or drop the key)"
+                    )
+                number = isinstance(value, int | float) and not isinstance(value, bool)
+                if not (number and math.isfinite(cast(float, value)) and cast(float, value) > 0.0):
+                    raise SweepSpecError(f"sweep.{key} must be a finite number > 0, got {value!r}")
+                value = float(cast(float, value))
+            object.__setattr__(self, key, value)
         if scenario is None:
             scenario = "thesis" if self.source is None else "sinusoid"
         axes = []
@@ -293,9 +317,17 @@ class SweepSpec:
             )
         if name != "circle":  # the circle is built per chunk: its IK runs over the whole duration
             try:
-                arm_motion(_loaded(self.source), name)
+                arm_motion(_loaded(self.source), name, *self.motion)
             except ParameterError as e:
                 raise SweepSpecError(f"sweep scenario {name!r}: {e}") from e
+
+    @property
+    def motion(self) -> tuple[float, float]:
+        """A generic arm's motion amplitude [rad or m] and frequency [rad/s] (the defaults if unset)."""
+        return (
+            ARM_AMPLITUDE if self.amplitude is None else self.amplitude,
+            ARM_FREQUENCY if self.frequency is None else self.frequency,
+        )
 
     @property
     def variables(self) -> tuple[str, ...]:
@@ -339,7 +371,7 @@ class SweepSpec:
         """JSON/TOML-ready canonical form (gain sets as G1-G9 lists); ``from_dict`` inverts it."""
         out: dict[str, Any] = {
             "sweep": {k: getattr(self, k) for k in _SWEEP_KEYS}
-            | {k: getattr(self, k) for k in _ARM_KEYS if getattr(self, k) is not None},
+            | {k: getattr(self, k) for k in (*_ARM_KEYS, *_MOTION_KEYS) if getattr(self, k) is not None},
             "grid": {k: list(v) for k, v in self.grid},
         }
         if self.sample is not None:
@@ -369,9 +401,9 @@ class SweepSpec:
         for k, t in tables.items():
             if not isinstance(t, Mapping):
                 raise SweepSpecError(f"[{k}] must be a table, got {t!r}")
-        bad = set(tables["sweep"]) - set(_SWEEP_KEYS) - set(_ARM_KEYS)
+        bad = set(tables["sweep"]) - set(_SWEEP_KEYS) - set(_ARM_KEYS) - set(_MOTION_KEYS)
         if bad:
-            valid = ", ".join((*_SWEEP_KEYS, *_ARM_KEYS))
+            valid = ", ".join((*_SWEEP_KEYS, *_ARM_KEYS, *_MOTION_KEYS))
             raise SweepSpecError(f"unknown [sweep] key(s) {sorted(bad)}; valid: {valid}")
         sample = None
         if tables["sample"]:
