@@ -290,10 +290,16 @@ def cpu_load() -> Iterator[None]:
 
 
 def bare_aba_rate(robot: Any, B: int) -> tuple[float, int]:
-    """Bare ``abaInParallel`` samples/s on B states at its best thread count, and that count."""
+    """Bare ``abaInParallel`` samples/s on B states at its best thread count, and that count.
+
+    The states are laid out as the engine passes them (C-ordered ``(B, n)`` arrays, i.e.
+    column-major ``(n, B)`` matrices that Eigen reads in place): a C-ordered ``(n, B)`` array
+    would make every call copy its inputs, a slower baseline that flatters the engine's share
+    (measured: 413 µs against 347 µs per call for the thesis arm at B = 1000, 2 threads).
+    """
     n = robot.model.nv
-    q = np.ascontiguousarray(np.random.default_rng(B).uniform(-1.0, 1.0, (n, B)))
-    out = np.empty((n, B))
+    q = np.random.default_rng(B).uniform(-1.0, 1.0, (B, n)).T
+    out = np.empty((B, n)).T
     best = (0.0, 1)
     for n in sorted({1, robot.threads}):
         pool = pin.ModelPool(robot.model, n)
@@ -491,8 +497,8 @@ def bench_dynamics(rep: Report, B: int) -> None:
     rng = np.random.default_rng(1)
     q, v, a = (rng.normal(size=(B, 3)) for _ in range(3))
     pool = pin.ModelPool(m, robot.threads)
-    qT, vT, aT = (np.ascontiguousarray(x.T) for x in (q, v, a))
-    out = np.empty((3, B))
+    qT, vT, aT = (x.T for x in (q, v, a))  # column-major (3, B), read in place (see bare_aba_rate)
+    out = np.empty((B, 3)).T
     t_pin = median_time(lambda: pin.rneaInParallel(robot.threads, pool, qT, vT, aT, out), repeat=5, number=50)
     t_cf = median_time(lambda: closed_form.inverse_dynamics(q, v, a, p), repeat=5, number=50)
     t_aba = median_time(lambda: pin.abaInParallel(robot.threads, pool, qT, vT, aT, out), repeat=5, number=50)

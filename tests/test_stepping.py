@@ -157,6 +157,39 @@ def test_thread_choice_follows_the_measured_cost() -> None:
     assert choice.current == 1 and picks[-5:].count(1) >= 4
 
 
+def test_thread_choice_is_not_fooled_by_cold_threads_or_one_slow_call() -> None:
+    """2 threads cost 0.6 per sample in a steady run but 1.6 on the first call after 1-thread
+    calls (its threads asleep): measured in bursts, 2 threads win and keep winning; one slow
+    call (a preemption) does not switch the choice."""
+    choice = ThreadChoice(max_threads=2, explore=32)
+    previous = 0
+    picks = []
+    for k in range(400):
+        n = choice.pick()
+        picks.append(n)
+        cost = 1.0 if n == 1 else (0.6 if previous == 2 else 1.6)
+        if k == 200:
+            cost = 50.0  # one preempted call
+        choice.record(n, cost * 1e-6 * 100, 100)
+        previous = n
+    assert choice.current == 2
+    assert picks[8:].count(2) / len(picks[8:]) > 0.85  # 1 thread only in its probes
+    assert all(p == 2 for p in picks[201:220])
+
+
+def test_thread_choice_measures_a_losing_count_rarely() -> None:
+    """Beside a busy process 2 threads cost 20x: after the warm-up they get under 0.5 % of the
+    calls (bursts stop at their first counted call, and come less and less often)."""
+    choice = ThreadChoice(max_threads=2, explore=256)
+    picks = []
+    for _ in range(20_000):
+        n = choice.pick()
+        picks.append(n)
+        choice.record(n, (1.0 if n == 1 else 20.0) * 1e-4, 100)
+    assert choice.current == 1
+    assert picks[8:].count(2) < 0.005 * 20_000
+
+
 def test_plant_groups_identical_robots(robot: Robot) -> None:
     other = load_robot(params=ScaraParameters(m1=5.0))
     plant = Plant([robot] * 9 + [other])

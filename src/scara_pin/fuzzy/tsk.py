@@ -93,7 +93,7 @@ EvalPath = Literal["auto", "fast", "general"]
 _Kernel = Callable[[FloatArray, FloatArray, tuple[int, ...]], FloatArray]
 
 _POINTWISE = 4  # up to this many points, Python floats beat numpy's per-call cost (measured)
-_BLOCK = 4096  # points per block: the measured optimum, temporaries stay in L2 (2.5x one pass)
+_BLOCK = 16384  # points per block: the measured optimum (13-18 ns a point, against 17-24 at 4096)
 _EVEN_RTOL = 1e-14  # knots this close to an even grid use the affine cell lookup
 _FIRING_GRID = 401  # points per input of the total-firing check when rule weights hold zeros
 _FIRING_FLOOR = 1e-12  # required total weighted firing on that grid (wtaver)

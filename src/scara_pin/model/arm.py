@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections import deque
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, cast
@@ -35,11 +36,25 @@ WORLD = pin.Convention.WORLD
 batch give bit-identical accelerations (the default LOCAL convention differs in the last bits)."""
 
 
-WARM_UP = 3
-"""Calls per candidate thread count before the first choice."""
+PROBE = 4
+"""Consecutive calls a thread count gets each time it is measured. The first call after a
+change of count is not counted: OpenMP threads that fell asleep wake up during it, a cost the
+count does not pay in a steady run."""
+
+WINDOW = 8
+"""Most recent calls per thread count whose median is its cost (one slow call, such as a
+preemption, does not move a median)."""
 
 SWITCH_GAIN = 0.8
 """A thread count replaces the current one when it costs less than this fraction of it."""
+
+ABORT_RATIO = 1.5
+"""A measurement of another count stops at its first counted call when that call costs more
+than this multiple of the current count's (it is losing, e.g. 2 threads beside a busy process)."""
+
+MAX_BACKOFF = 16
+"""Measurements that keep the current count stretch the interval between them, up to this
+multiple of ``explore`` (each one costs slow calls on a busy machine)."""
 
 
 class ThreadChoice:
@@ -48,51 +63,91 @@ class ThreadChoice:
     On a shared machine OpenMP threads that wait for each other at every call lose a scheduler
     slice whenever another process holds a core (measured on 2 cores: 2 threads take 5× to
     70× longer than idle beside one CPU-bound process, 1 thread is unaffected). Each candidate
-    count is timed per sample; the fastest is used, and every ``explore`` calls the others are
-    tried once again, so the choice follows the load as it changes.
+    count is timed per sample in bursts of :data:`PROBE` consecutive calls, first all in turn,
+    then another one every ``explore`` calls; the count whose median cost over its latest
+    calls is lowest by a clear margin (:data:`SWITCH_GAIN`) is used, so the choice follows the
+    load as it changes. A burst that is clearly losing stops early (:data:`ABORT_RATIO`), and
+    bursts that keep the choice come less often (up to :data:`MAX_BACKOFF` times).
+
+    A measurement of a count is taken in the rhythm of the caller and never from the first call
+    after a change of count: a count measured only by single calls after long pauses (its
+    threads asleep) looks slower than it is, and would never be chosen again (measured before
+    this rule: a 1000-robot batch kept 1 thread at 620 µs a call where 2 threads took 383 µs).
 
     Parameters
     ----------
     max_threads : int
         Largest thread count tried (default: the number of CPUs, at most 8).
     explore : int
-        Calls between two re-measurements of the candidates.
+        Calls between two measurements of the other candidates, at first (at least
+        ``2 PROBE``).
     """
 
     def __init__(self, max_threads: int | None = None, explore: int = 256) -> None:
         top = max(1, min(max_threads or os.cpu_count() or 1, 8))
         self.candidates = sorted({1, top})
-        self.explore = explore
-        self._cost = dict.fromkeys(self.candidates, 0.0)  # EMA of seconds per sample
-        self._calls = 0
+        self.explore = max(explore, 2 * PROBE)
         self.current = top
+        self._recent: dict[int, deque[float]] = {c: deque(maxlen=WINDOW) for c in self.candidates}
+        self._warm_up = list(self.candidates)  # counts still to measure before the first choice
+        self._warming = True
+        self._probe = 0  # count being measured (0: none)
+        self._left = 0  # calls left in its burst
+        self._interval = self.explore
+        self._until = 0  # calls until the next burst
+        self._bursts = 0
+        self._previous = 0  # thread count of the previous call (0: none yet)
+        self._changed = True
 
     def pick(self) -> int:
         """Thread count for the next call."""
-        k = self._calls
-        self._calls += 1
-        if k < WARM_UP * len(self.candidates):  # warm-up: each candidate in turn
-            return self.candidates[k % len(self.candidates)]
-        if k % self.explore == 0:
+        if self._left == 0:
             others = [c for c in self.candidates if c != self.current]
-            return others[(k // self.explore) % len(others)] if others else self.current
-        return self.current
+            if self._warm_up:
+                self._start(self._warm_up.pop(0))
+            elif others and self._until <= 0:
+                self._start(others[self._bursts % len(others)])
+                self._bursts += 1
+        if self._left > 0:
+            n = self._probe
+            self._left -= 1
+            if self._left == 0:
+                self._until = self._interval
+        else:
+            n = self.current
+            self._until -= 1
+        self._changed = n != self._previous
+        self._previous = n
+        return n
+
+    def _start(self, n: int) -> None:
+        self._probe, self._left = n, PROBE
+        if n != self.current:
+            self._recent[n].clear()
 
     def record(self, threads: int, seconds: float, samples: int) -> None:
         """Record the duration of a call with ``threads`` threads over ``samples`` samples."""
+        if self._changed:  # the first call after a change of count (see the class docstring)
+            return
         per = seconds / max(samples, 1)
-        if self._calls <= WARM_UP * len(self.candidates):  # the fastest warm-up call (the first is cold)
-            old = self._cost[threads]
-            self._cost[threads] = per if old == 0.0 else min(old, per)
-            if self._calls < WARM_UP * len(self.candidates):
+        self._recent[threads].append(per)
+        if self._warming:  # no choice before every count has had its burst
+            if self._warm_up or self._left:
                 return
-        else:
-            self._cost[threads] = 0.7 * self._cost[threads] + 0.3 * per
-        measured = {c: s for c, s in self._cost.items() if s > 0.0}
-        best = min(measured, key=measured.__getitem__)
-        # switch only for a clear gain (a busy machine costs 2 threads 5x-70x, noise a few %)
-        if best != self.current and measured[best] < SWITCH_GAIN * measured.get(self.current, np.inf):
+            self._warming = False
+        cost = {c: sorted(r)[len(r) // 2] for c, r in self._recent.items() if len(r) >= PROBE - 1}
+        mine = cost.get(self.current, np.inf)
+        probing = threads != self.current
+        if probing and self._left and per > ABORT_RATIO * mine:  # losing: stop the burst early
+            self._left, self._until = 0, self._interval
+            self._interval = min(self._interval * 2, MAX_BACKOFF * self.explore)
+            return
+        best = min(cost, key=cost.__getitem__)
+        if best != self.current and cost[best] < SWITCH_GAIN * mine:
             self.current = best
+            self._interval = self.explore
+        elif probing and not self._left:  # a full burst that kept the choice
+            self._interval = min(self._interval * 2, MAX_BACKOFF * self.explore)
 
 
 def parallel_dynamics(fn: Any, pool: Any, threads: ThreadChoice, arrays: list[Array], out: Array) -> Array:

@@ -62,18 +62,6 @@ class BatchMetrics:
     steady_samples: NDArray[np.intp]
 
 
-def _add_squares(total: Array, x: Array) -> None:
-    """Add Σ_k x[k]² to ``total`` in place, sample after sample onto the running total.
-
-    A reduction over the leading axis adds whole rows in order, so the bits depend neither on
-    the number of robots nor on how the samples are split into blocks.
-    """
-    terms = np.empty((x.shape[0] + 1, *x.shape[1:]))
-    terms[0] = total
-    np.multiply(x, x, out=terms[1:])
-    np.add.reduce(terms, axis=0, out=total)
-
-
 class MetricAccumulator:
     """The one definition of the tracking metrics, accumulated block by block.
 
@@ -94,21 +82,37 @@ class MetricAccumulator:
         shape = (batch, joints)
         self._e_max, self._e_sq, self._e_steady = np.zeros(shape), np.zeros(shape), np.zeros(shape)
         self._de_max, self._de_sq, self._tau_max = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+        self._block_max = np.empty(shape)
+        self._work = np.empty((0, *shape))  # reused between updates: no page faults per block
         self._count = 0
         self._steady = 0
 
     def update(self, t: Array, e: Array, de: Array, tau: Array) -> None:
-        """Add samples at times ``t`` ``(L,)``: errors e = q_d - q, ė and efforts, each ``(L, B, n)``."""
-        ae, ade = np.abs(e), np.abs(de)
-        np.maximum(self._e_max, ae.max(axis=0), out=self._e_max)
-        _add_squares(self._e_sq, e)
-        np.maximum(self._de_max, ade.max(axis=0), out=self._de_max)
-        _add_squares(self._de_sq, de)
-        np.maximum(self._tau_max, np.abs(tau).max(axis=0), out=self._tau_max)
+        """Add samples at times ``t`` ``(L,)``: errors e = q_d - q, ė and efforts, each ``(L, B, n)``.
+
+        Sums of squares are added sample after sample onto the running totals (a reduction
+        over the leading axis adds whole rows in order), so the bits depend neither on the
+        number of robots nor on how the samples are split into blocks.
+        """
+        L = t.size
+        if self._work.shape[0] < L + 1:
+            self._work = np.empty((L + 1, *self._e_max.shape))
+        work = self._work[: L + 1]
+        terms, block = work[1:], self._block_max
         steady = t >= self.steady_from
-        if steady.any():
-            np.maximum(self._e_steady, ae[steady].max(axis=0), out=self._e_steady)
-        self._count += t.size
+        for x, peak, squares in ((e, self._e_max, self._e_sq), (de, self._de_max, self._de_sq)):
+            np.abs(x, out=terms)
+            np.max(terms, axis=0, out=block)
+            np.maximum(peak, block, out=peak)
+            if x is e and steady.any():
+                part = block if steady.all() else terms[steady].max(axis=0)
+                np.maximum(self._e_steady, part, out=self._e_steady)
+            work[0] = squares
+            np.multiply(x, x, out=terms)
+            np.add.reduce(work, axis=0, out=squares)
+        np.abs(tau, out=terms)
+        np.maximum(self._tau_max, np.max(terms, axis=0, out=block), out=self._tau_max)
+        self._count += L
         self._steady += int(steady.sum())
 
     def result(self, diverged: NDArray[np.bool_] | None = None) -> BatchMetrics:

@@ -447,7 +447,7 @@ def run_loop(
     kept = np.arange(0, K + 1, stride) if stride else np.arange(0)
     rec = {k: np.empty((B, kept.size, n)) for k in ("q", "v", "tau", "u")} if stride else {}
     L = min(K + 1, max(_BLOCK_MIN, min(_BLOCK_MAX, _BLOCK_VALUES // (B * n))))
-    buf_q, buf_v, buf_tau = (np.empty((L, B, n)) for _ in range(3))
+    buf_q, buf_v, buf_tau, err_q, err_v = (np.empty((L, B, n)) for _ in range(5))  # reused, never reallocated
     buf_u = np.empty((L, B, n)) if stride else None
     acc = MetricAccumulator(B, n, steady_from)
 
@@ -492,8 +492,8 @@ def run_loop(
             k0 = k - s
             acc.update(
                 t[k0 : k + 1],
-                q_d[k0 : k + 1, None] - buf_q[: s + 1],
-                v_d[k0 : k + 1, None] - buf_v[: s + 1],
+                np.subtract(q_d[k0 : k + 1, None], buf_q[: s + 1], out=err_q[: s + 1]),
+                np.subtract(v_d[k0 : k + 1, None], buf_v[: s + 1], out=err_v[: s + 1]),
                 buf_tau[: s + 1],
             )
             if stride:
