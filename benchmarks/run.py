@@ -289,8 +289,8 @@ def cpu_load() -> Iterator[None]:
         hog.wait()
 
 
-def bare_aba_rate(robot: Any, B: int) -> tuple[float, int]:
-    """Bare ``abaInParallel`` samples/s on B states at its best thread count, and that count.
+def bare_aba(robot: Any, B: int) -> tuple[float, int, Callable[[], object]]:
+    """Bare ``abaInParallel`` samples/s on B states at its best thread count, that count, and the call.
 
     The states are laid out as the engine passes them (C-ordered ``(B, n)`` arrays, i.e.
     column-major ``(n, B)`` matrices that Eigen reads in place): a C-ordered ``(n, B)`` array
@@ -300,16 +300,37 @@ def bare_aba_rate(robot: Any, B: int) -> tuple[float, int]:
     n = robot.model.nv
     q = np.random.default_rng(B).uniform(-1.0, 1.0, (B, n)).T
     out = np.empty((B, n)).T
-    best = (0.0, 1)
-    for n in sorted({1, robot.threads}):
-        pool = pin.ModelPool(robot.model, n)
-        t = median_time(
-            lambda q=q, out=out, n=n, pool=pool: pin.abaInParallel(n, pool, q, q, q, out),
-            repeat=5,
-            number=100,
-        )
-        best = max(best, (B / t, n))
+    best: tuple[float, int, Callable[[], object]] = (0.0, 1, lambda: None)
+    for threads in sorted({1, robot.threads}):
+        pool = pin.ModelPool(robot.model, threads)
+
+        def call(threads: int = threads, pool: Any = pool) -> object:
+            return pin.abaInParallel(threads, pool, q, q, q, out)
+
+        t = median_time(call, repeat=5, number=100)
+        if B / t > best[0]:
+            best = (B / t, threads, call)
     return best
+
+
+def paired_share(
+    run: Callable[[], object], bare: Callable[[], object], *, repeat: int
+) -> tuple[float, float]:
+    """Median time of ``run`` [s] and the median over pairs of (bare per-call time / run time).
+
+    Each run is paired with a bare measurement taken just before it, so that the ratio compares
+    the two at the same machine speed (this machine's speed drifts by tens of per cent within
+    minutes).
+    """
+    run()  # warm-up
+    times, ratios = [], []
+    for _ in range(repeat):
+        t_bare = median_time(bare, repeat=3, number=30)
+        t0 = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - t0)
+        ratios.append(t_bare / times[-1])
+    return statistics.median(times), statistics.median(ratios)
 
 
 def bench_batch(
@@ -329,7 +350,7 @@ def bench_batch(
     seq_rate = samples / single
     evals = {"const-accel": 1, "euler": 1, "midpoint": 2, "rk4": 4}
     for B in sizes:
-        bare_rate, threads = bare_aba_rate(robot, B)
+        bare_rate, threads, bare = bare_aba(robot, B)
         rep.add(
             "batch",
             f"bare abaInParallel B={B}, best of 1/{robot.threads} threads",
@@ -340,7 +361,7 @@ def bench_batch(
         )
         idle: dict[str, float] = {}
         for integrator in (DEFAULT_INTEGRATOR, "midpoint"):
-            t = median_time(
+            t, per_bare = paired_share(
                 lambda B=B, integrator=integrator: simulate_batch(
                     robot,
                     ctrl,
@@ -350,24 +371,25 @@ def bench_batch(
                     record="metrics",
                     integrator=integrator,
                 ),
+                bare,
                 repeat=3,
             )
             rate = B * samples / t
             idle[integrator] = rate
-            share = rate * evals[integrator] / bare_rate
+            share = evals[integrator] * samples * per_bare  # plant evaluations/s over bare samples/s
             rep.add(
                 "batch",
                 f"simulate_batch B={B}, metrics only, {integrator}",
                 rate,
                 "robot-steps/s",
                 share,
-                f"{t:.2f} s; ratio: {evals[integrator]} ABA/step × rate / bare abaInParallel",
+                f"{t:.2f} s; ratio: {evals[integrator]} ABA/step × rate / bare abaInParallel, paired runs",
             )
             if B >= 1000:
                 rep.check(
                     f"simulate_batch B={B} ({integrator}) plant evaluations >= 60% of bare abaInParallel",
                     share >= 0.6,
-                    f"{share:.0%} ({rate * evals[integrator]:.3g} vs {bare_rate:.3g}/s)",
+                    f"{share:.0%} (median of 3 runs, each against a bare measurement just before it)",
                 )
         rep.add(
             "batch",
@@ -438,26 +460,26 @@ def bench_arm(rep: Report, name: str, B: int, duration: float) -> None:
     arm = load_arm(name)
     ctrl = FuzzyComputedTorque(arm, FuzzyGains.from_bandwidth(omega=80.0, joints=arm.nv))
     traj = JointSinusoid.around(arm.params.home, 0.2, 1.0)
-    bare_rate, threads = bare_aba_rate(arm, B)
+    bare_rate, threads, bare = bare_aba(arm, B)
     rep.add("arm", f"{name}: bare abaInParallel B={B}", bare_rate, "samples/s", 1.0, f"{threads} threads")
-    t = median_time(
-        lambda: simulate_batch(arm, ctrl, traj, duration, batch=B, record="metrics"),
-        repeat=3,
+    samples = round(duration / 1e-3) + 1
+    t, per_bare = paired_share(
+        lambda: simulate_batch(arm, ctrl, traj, duration, batch=B, record="metrics"), bare, repeat=3
     )
-    rate = B * (round(duration / 1e-3) + 1) / t
-    share = rate / bare_rate
+    rate = B * samples / t
+    share = samples * per_bare
     rep.add(
         "arm",
         f"{name}: simulate_batch B={B}, fuzzy-ct, metrics only ({DEFAULT_INTEGRATOR})",
         rate,
         "robot-steps/s",
         share,
-        f"{t:.2f} s for {duration:g} s; ratio: 1 ABA/step × rate / bare abaInParallel",
+        f"{t:.2f} s for {duration:g} s; ratio: 1 ABA/step × rate / bare abaInParallel, paired runs",
     )
     rep.check(
         f"simulate_batch {name} B={B} >= 50% of bare abaInParallel",
         share >= 0.5,
-        f"{share:.0%} ({rate:.3g} vs {bare_rate:.3g}/s)",
+        f"{share:.0%} (median of 3 runs, each against a bare measurement just before it)",
     )
 
 
@@ -497,7 +519,7 @@ def bench_dynamics(rep: Report, B: int) -> None:
     rng = np.random.default_rng(1)
     q, v, a = (rng.normal(size=(B, 3)) for _ in range(3))
     pool = pin.ModelPool(m, robot.threads)
-    qT, vT, aT = (x.T for x in (q, v, a))  # column-major (3, B), read in place (see bare_aba_rate)
+    qT, vT, aT = (x.T for x in (q, v, a))  # column-major (3, B), read in place (see bare_aba)
     out = np.empty((B, 3)).T
     t_pin = median_time(lambda: pin.rneaInParallel(robot.threads, pool, qT, vT, aT, out), repeat=5, number=50)
     t_cf = median_time(lambda: closed_form.inverse_dynamics(q, v, a, p), repeat=5, number=50)

@@ -17,6 +17,7 @@ per class). Errors are e = q_d - q and ė = q̇_d - q̇.
 
 from __future__ import annotations
 
+import functools
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
@@ -143,6 +144,11 @@ class FuzzyGains:
     def joints(self) -> int:
         """Number of joints n."""
         return int(self.error.shape[-1])
+
+    @functools.cached_property
+    def lists(self) -> tuple[list[float], list[float], list[float]]:
+        """``error``, ``rate`` and ``output`` of one robot ``(n,)`` as lists of floats (the 1 kHz loop)."""
+        return self.error.tolist(), self.rate.tolist(), self.output.tolist()
 
     @classmethod
     def from_bandwidth(
@@ -325,15 +331,16 @@ class FuzzyComputedTorque(Controller):
         if q.ndim == 1 and point is not None and g.error.ndim == 1:
             # one robot: the same operations as below, in Python floats (numpy's per-call cost
             # dominates at 3 joints); tests check both paths give the same bits
-            ge, gr, go = g.error.tolist(), g.rate.tolist(), g.output.tolist()
-            ul = [
-                o * point(a * (x_d - x), b * (y_d - y))
-                for o, a, b, x_d, x, y_d, y in zip(
-                    go, ge, gr, q_d.tolist(), q.tolist(), v_d.tolist(), v.tolist(), strict=True
-                )
-            ]
-            a_cmd = np.array([x + y for x, y in zip(a_d.tolist(), ul, strict=True)])
-            return self.nominal.inverse_dynamics(q, v, a_cmd, check=False), np.array(ul)
+            ge, gr, go = g.lists
+            u = np.array(
+                [
+                    o * point(a * (x_d - x), b * (y_d - y))
+                    for o, a, b, x_d, x, y_d, y in zip(
+                        go, ge, gr, q_d.tolist(), q.tolist(), v_d.tolist(), v.tolist(), strict=True
+                    )
+                ]
+            )
+            return self.nominal.inverse_dynamics(q, v, a_d + u, check=False), u
         u = self.correction(q_d - q, v_d - v)
         return self.torque(q, v, a_d + u), u
 
