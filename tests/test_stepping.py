@@ -242,3 +242,16 @@ def test_overload_rests_on_the_lower_stop_instead_of_diverging(robot: Robot) -> 
 def test_start_outside_the_stroke_is_refused(robot: Robot) -> None:
     with pytest.raises(ParameterError, match="outside its limits"):
         simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 0.1, q0=(0.0, 0.0, 0.5))
+
+
+def test_batch_steps_make_no_blas_dot_call(robot: Robot, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A batch runs no np.dot / np.vdot per step: OpenBLAS threads large dot products, and its
+    spinning threads then slow Pinocchio's OpenMP threads (measured 1.7x on a Panda batch)."""
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a BLAS dot product in the batch engine")
+
+    monkeypatch.setattr(np, "dot", refuse)
+    monkeypatch.setattr(np, "vdot", refuse)
+    b = simulate_batch(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 0.05, batch=9, record="metrics")
+    assert np.isfinite(b.metrics.max_abs_position_error).all()

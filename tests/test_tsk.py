@@ -229,6 +229,14 @@ def test_bad_shapes_and_types_raise(fis: TSKFis) -> None:
 def test_huge_finite_inputs_are_clipped_not_rejected(fis: TSKFis) -> None:
     big = np.array([1e308, -1e308, 1e200])
     np.testing.assert_array_equal(fis.evaluate(big, 0.0), fis.evaluate(np.clip(big, -90, 90), 0.0))
+    # the array kernels (more than a few points), with and without a sum that would overflow
+    overflowing, huge = [1e308, 1e308, -1e308, 1e200, 5.0, -3.0], [1e200, 5.0, -3.0, 2.0, -1e150]
+    for big in (np.array(overflowing), np.array(huge)):
+        for path in ("fast", "general"):
+            clipped = np.clip(big, -90, 90)
+            np.testing.assert_array_equal(
+                fis.evaluate(big, big[::-1], path=path), fis.evaluate(clipped, clipped[::-1], path=path)
+            )
 
 
 def test_output_shapes(fis: TSKFis) -> None:

@@ -366,7 +366,12 @@ class TSKFis:
         o = s if len(shape) == 1 else s.reshape(2, *shape)  # the inputs broadcast into s
         np.subtract(a1, f.p1, out=o[0, ...])
         np.subtract(a2, f.p2, out=o[1, ...])
-        if not math.isfinite(np.vdot(s, s)):  # NaN or inf, or a huge finite input overflowing
+        # No BLAS call here or below (np.vdot, np.dot): OpenBLAS runs a dot product of more than
+        # 10 000 values on its own threads, which then spin for a while on the core that
+        # Pinocchio's OpenMP threads need next (measured: Panda B = 1000, 3.1 ms a step against
+        # 1.8 ms without them). NaN and ±inf show in the extremes; huge finite inputs are clipped.
+        top, bottom = np.maximum.reduce(s, None, initial=0.0), np.minimum.reduce(s, None, initial=0.0)
+        if not (math.isfinite(top) and math.isfinite(bottom)):
             x = self._locked(a1, a2, shape)  # raises StateError unless the inputs are finite
             return self._fast_kernel(x[0], x[1], (n,))
         if f.h is None:
@@ -378,7 +383,9 @@ class TSKFis:
             np.minimum(s, f.smax, out=s)
         cell = np.floor(s)  # np.modf would be one call, but is 6x slower on large blocks
         s -= cell
-        c = np.dot(f.stride, cell).astype(np.intp)
+        flat = cell[0] * f.stride[0]  # i n2 + j: whole numbers, exact
+        flat += cell[1]
+        c = flat.astype(np.intp)
         np.subtract(1.0, s, out=mu[0])
         w: FloatArray = self._and(mu[:, 0, None], mu[None, :, 1]).reshape(4, n)  # corners
         z = f.r.take(c, axis=1)  # the method is 2x faster than np.take on small inputs

@@ -443,6 +443,7 @@ def run_loop(
     alive = np.ones(B, dtype=bool)
     any_dead = False
     frozen = q0.copy()  # where diverged robots are held (their last finite state)
+    squares = np.empty_like(q0)
 
     kept = np.arange(0, K + 1, stride) if stride else np.arange(0)
     rec = {k: np.empty((B, kept.size, n)) for k in ("q", "v", "tau", "u")} if stride else {}
@@ -510,7 +511,11 @@ def run_loop(
         q, v = state.q, state.v
         if any_dead:
             q[~alive], v[~alive] = frozen[~alive], 0.0
-        if not np.vdot(v, v) < trip2:  # one cheap NaN-safe test; the per-robot test only when it trips
+        # one cheap NaN-safe test, the per-robot test only when it trips; np.vdot (BLAS) for one
+        # robot only: OpenBLAS threads large dot products, and its spinning threads then slow
+        # Pinocchio's (see scara_pin.fuzzy.tsk)
+        speed2 = np.vdot(v, v) if single else np.add.reduce(np.multiply(v, v, out=squares), axis=None)
+        if not speed2 < trip2:
             bad = alive & ~(np.all(np.abs(v) < vmax, axis=1) & np.all(np.isfinite(q), axis=1))
             if bad.any():
                 i = int(np.argmax(bad))
