@@ -7,6 +7,8 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+import threadpoolctl
+from numpy.typing import NDArray
 
 from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
 from scara_pin.control.controllers import PID, ComputedTorquePD, Controller, FuzzyComputedTorque, FuzzyPD
@@ -18,6 +20,8 @@ from scara_pin.sim.plant import Plant
 from scara_pin.sim.simulation import simulate
 from scara_pin.sim.stepping import INTEGRATORS
 from scara_pin.sim.trajectory import ThesisTrajectory
+
+Vec = NDArray[np.float64]
 
 
 class ConstantEffort(Controller):
@@ -255,3 +259,23 @@ def test_batch_steps_make_no_blas_dot_call(robot: Robot, monkeypatch: pytest.Mon
     monkeypatch.setattr(np, "vdot", refuse)
     b = simulate_batch(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), 0.05, batch=9, record="metrics")
     assert np.isfinite(b.metrics.max_abs_position_error).all()
+
+
+def test_blas_is_single_threaded_during_a_batch_and_restored_after(robot: Robot) -> None:
+    """Pinocchio's OpenMP threads own the cores during a batch; BLAS gets them back after."""
+
+    def blas_threads() -> list[int]:
+        return [int(i["num_threads"]) for i in threadpoolctl.threadpool_info() if i["user_api"] == "blas"]
+
+    seen: list[list[int]] = []
+
+    class Recording(FuzzyComputedTorque):
+        def compute(self, q: Vec, v: Vec, q_d: Vec, v_d: Vec, a_d: Vec) -> tuple[Vec, Vec]:
+            if not seen:
+                seen.append(blas_threads())
+            return super().compute(q, v, q_d, v_d, a_d)
+
+    before = blas_threads()
+    simulate_batch(robot, Recording(robot), ThesisTrajectory(), 0.01, batch=9, record="metrics")
+    assert seen and seen[0] and all(n == 1 for n in seen[0])
+    assert blas_threads() == before

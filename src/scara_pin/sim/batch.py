@@ -10,6 +10,7 @@ independent of the number of steps. :func:`~scara_pin.sim.simulation.simulate` i
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib.metadata import version
@@ -17,6 +18,7 @@ from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from threadpoolctl import threadpool_limits
 
 from ..control.controllers import Controller
 from ..core.arrays import as_joint_array
@@ -268,22 +270,26 @@ def simulate_batch(
     start = np.asarray(trajectory(np.zeros(1))[0][0], dtype=np.float64)
     q_init, v_init = initial_state(q0, v0, B, start)
     noise = noise_levels(noise_std, q_init.shape[1])
-    out = run_loop(
-        Plant(group),
-        controller,
-        trajectory,
-        duration,
-        dt,
-        q0=q_init,
-        v0=v_init,
-        noise=noise,
-        seed=seed,
-        integrator=integrator,
-        stride=stride,
-        on_divergence=on_divergence,
-        steady_from=steady_from,
-        end_stops=bool(end_stops),
-    )
+    # A batch's cores belong to Pinocchio's OpenMP threads: a BLAS library on threads of its own
+    # (a controller's or an imported FIS's matrix products) would spin beside them and stall them
+    # by scheduler ticks (measured 1.7x slower steps), so BLAS runs single-threaded meanwhile.
+    with threadpool_limits(limits=1, user_api="blas") if B > 1 else contextlib.nullcontext():
+        out = run_loop(
+            Plant(group),
+            controller,
+            trajectory,
+            duration,
+            dt,
+            q0=q_init,
+            v0=v_init,
+            noise=noise,
+            seed=seed,
+            integrator=integrator,
+            stride=stride,
+            on_divergence=on_divergence,
+            steady_from=steady_from,
+            end_stops=bool(end_stops),
+        )
     metas = run_metadata(
         group,
         controller,
