@@ -3,7 +3,8 @@
     python benchmarks/run.py [--quick | --smoke] [--json] [--update-readme]
 
 Sections: TSK throughput (this package vs pyfuzzylite, simpful and a plain numpy (B, 5, 5)
-baseline), one closed-loop thesis run (vs a naive fuzzylite + ``pin.aba`` loop),
+baseline), one closed-loop thesis run (vs a naive fuzzylite + ``pin.aba`` loop; its
+instructions per control step by callgrind, a count that does not drift with the machine),
 ``simulate_batch`` (vs sequential ``simulate`` and bare ``abaInParallel``, with the peak memory
 of a metrics-only batch), a batch of a generic arm (the Panda) vs bare ``abaInParallel``, and
 Pinocchio dynamics per call and batched vs the numpy closed form.
@@ -19,9 +20,11 @@ import json
 import os
 import platform
 import re
+import shutil
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -240,6 +243,52 @@ def bench_rollout(rep: Report, duration: float, repeat: int) -> None:
         )
         rep.check("thesis run >= 10x the naive loop", t_naive / t_ours >= 10, f"{t_naive / t_ours:.1f}x")
     rep.check("simulate thesis run >= 60x real time", rt >= 60, f"{rt:.1f}x")
+
+
+ROLLOUT_SCRIPT = """
+import sys
+from scara_pin import load_robot
+from scara_pin.control.controllers import FuzzyComputedTorque
+from scara_pin.sim.simulation import simulate
+from scara_pin.sim.trajectory import ThesisTrajectory
+simulate(load_robot(), FuzzyComputedTorque(load_robot()), ThesisTrajectory(), float(sys.argv[1]))
+"""
+
+
+def bench_instructions(rep: Report, short: float = 0.5, long: float = 2.5) -> None:
+    """Instructions per control step of one thesis rollout, counted by callgrind.
+
+    Unlike a time, the count does not move with the machine's speed or load: the difference
+    between a ``long`` and a ``short`` run, over the control steps between them (start-up
+    cancels). Skipped, with a row that says so, where valgrind is not installed.
+    """
+    valgrind = shutil.which("valgrind")
+    case = f"one control step of simulate fuzzy-ct ({DEFAULT_INTEGRATOR}), callgrind"
+    if valgrind is None:
+        rep.add("rollout", case, float("nan"), "instructions", None, "valgrind not installed: not measured")
+        return
+    counts = []
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    with tempfile.TemporaryDirectory() as tmp:
+        for duration in (short, long):
+            command = [valgrind, "--tool=callgrind", f"--callgrind-out-file={tmp}/cg.out", sys.executable]
+            out = subprocess.run(
+                [*command, "-c", ROLLOUT_SCRIPT, str(duration)],
+                capture_output=True,
+                text=True,
+                check=True,
+                env=env,
+            )
+            counts.append(int(re.findall(r"Collected : (\d+)", out.stderr)[-1]))
+    steps = round((long - short) / DEFAULT_DT)
+    rep.add(
+        "rollout",
+        case,
+        (counts[1] - counts[0]) / steps,
+        "instructions",
+        None,
+        f"({long:g} s run − {short:g} s run) / {steps} steps; does not drift with the machine",
+    )
 
 
 def bench_end_to_end(rep: Report, repeat: int) -> None:
@@ -582,6 +631,8 @@ def main(argv: list[str] | None = None) -> int:
         bench_tsk(rep, [1, 3, 1_000, 10_000] + ([] if quick else [1_000_000]), repeat=5 if quick else 9)
         bench_rollout(rep, 2.0 if quick else 10.0, repeat=3 if quick else 5)
         bench_end_to_end(rep, repeat=3 if quick else 5)
+        if not quick:
+            bench_instructions(rep)
         bench_batch(
             rep, [50] if quick else [10, 50, 1000], 1.0 if quick else 2.0, 10.0, loaded=not args.no_load
         )

@@ -238,6 +238,36 @@ def test_a_store_is_never_resumed_with_another_arm(tmp_path: Path, spec_file: Pa
         SweepStore.open(tmp_path / "s", changed, changed.inputs())
 
 
+def test_a_store_moved_with_its_files_or_read_elsewhere_resumes(tmp_path: Path) -> None:
+    """The arm is identified by its URDF text, not its path: a folder of spec, URDF and store
+    moved elsewhere resumes (no row runs again); a registered arm's store written in another
+    environment (another example-robot-data path) resumes too."""
+    first = tmp_path / "first"
+    first.mkdir()
+    (first / "arm.urdf").write_text(UR5_URDF.read_text())
+    (first / "spec.toml").write_text(
+        '[sweep]\nurdf = "arm.urdf"\nduration = 0.05\nchunk_size = 2\n[grid]\npayload = [0.0, 0.5]\n'
+    )
+    done = run_sweep(load_spec(first / "spec.toml"), store=first / "store", progress=False)
+    moved = tmp_path / "moved"
+    first.rename(moved)
+    spec = load_spec(moved / "spec.toml")
+    with SweepStore.open(moved / "store", spec, spec.inputs()) as store:
+        assert sorted(store.finished()) == [0]  # the chunk is found, not run again
+    again = run_sweep(spec, store=moved / "store", progress=False)
+    assert again == done
+
+    named = tmp_path / "named.toml"
+    named.write_text('[sweep]\nrobot = "ur5"\nduration = 0.05\n[grid]\npayload = [0.0]\n')
+    spec = load_spec(named)
+    run_sweep(spec, store=tmp_path / "named.store", progress=False)
+    manifest = tmp_path / "named.store" / "sweep.json"
+    held = json.loads(manifest.read_text())
+    held["robot"]["urdf"] = "/elsewhere/site-packages/ur5_robot.urdf"
+    manifest.write_text(json.dumps(held))
+    SweepStore.open(tmp_path / "named.store", spec, spec.inputs()).close()  # resumes
+
+
 def test_arm_plants_need_an_arm_nominal_and_arms_pickle() -> None:
     arm = load_arm("ur5")
     plant = arm_variant(arm, 0.1, 1.0)

@@ -58,6 +58,8 @@ __all__ = ["SweepSpec", "load_spec"]
 
 _SWEEP_KEYS = ("scenario", "duration", "dt", "chunk_size")
 _ARM_KEYS = ("robot", "urdf")
+_URDF_BY_TEXT = "(a URDF file, identified by its text)"
+"""What :attr:`SweepSpec.spec_hash` hashes for a ``urdf`` path (the path itself may move)."""
 """``[sweep]`` keys naming a generic arm (at most one; absent: the thesis arm)."""
 _MOTION_KEYS = ("amplitude", "frequency")
 """``[sweep]`` keys of a generic arm's motion (:func:`~scara_pin.sim.trajectory.arm_motion`)."""
@@ -385,8 +387,16 @@ class SweepSpec:
 
     @property
     def spec_hash(self) -> str:
-        """SHA-256 of the canonical form: equal hashes mean the same rows, chunks and settings."""
-        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"), allow_nan=False)
+        """SHA-256 of the canonical form: equal hashes mean the same rows, chunks and settings.
+
+        A ``urdf`` path is left out: the store identifies that arm by its URDF text
+        (:func:`~scara_pin.sweep.store.robot_identity`), so a store moved with its spec and URDF
+        still resumes.
+        """
+        canonical = self.to_dict()
+        if self.urdf is not None:
+            canonical["sweep"]["urdf"] = _URDF_BY_TEXT
+        text = json.dumps(canonical, sort_keys=True, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
 
     @classmethod

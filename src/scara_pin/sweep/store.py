@@ -16,7 +16,9 @@ loaded and not run again. Inputs are not stored per chunk: the spec regenerates 
 inputs hash proves they are the same. The manifest's ``robot`` names the arm the rows are of (the
 thesis arm, or a generic arm's name, URDF file, SHA-256 of its URDF text and joints; stores
 written before it was recorded are of the thesis arm): a store is never resumed for another
-arm, nor for the same file changed since.
+arm, nor for the same file changed since. The URDF's path is recorded, not compared: a store
+moved with its spec and URDF, or a registered arm's store resumed from another environment,
+resumes.
 
 One process writes a store at a time: :meth:`SweepStore.open` takes an exclusive lock on
 ``.sweep.lock`` (released by :meth:`SweepStore.close`, or by the system when the process dies)
@@ -287,7 +289,7 @@ class SweepStore:
             if (p / _MANIFEST).is_file():
                 old = _manifest(p)
                 held = old.get("robot", _THESIS_ARM)
-                if held != manifest["robot"]:
+                if _same_arm_key(held) != _same_arm_key(manifest["robot"]):
                     raise SweepStoreError(
                         f"sweep store '{p}' holds rows of another arm ({_arm_text(held)}), not of "
                         f"{_arm_text(manifest['robot'])}; rows of two arms never mix: give another "
@@ -394,6 +396,17 @@ def _acquire(p: Path) -> int:
     os.ftruncate(fd, 0)
     os.pwrite(fd, str(os.getpid()).encode("ascii"), 0)
     return fd
+
+
+def _same_arm_key(robot: object) -> object:
+    """Return what makes two manifests' ``robot`` the same arm: name, URDF text (SHA-256), joints.
+
+    The URDF's path is recorded but not compared: a store moved with its files, or a registered
+    arm read from another environment's example-robot-data, is the same arm.
+    """
+    if isinstance(robot, dict):
+        return {k: v for k, v in robot.items() if k != "urdf"}
+    return robot
 
 
 def _arm_text(robot: object) -> str:
