@@ -338,6 +338,26 @@ def cpu_load() -> Iterator[None]:
         hog.wait()
 
 
+def paired_load(run: Callable[[], object], *, repeat: int) -> tuple[float, float, float]:
+    """Median idle and loaded times of ``run`` [s], and the median over pairs of idle / loaded.
+
+    Each loaded run (beside one CPU-bound process, :func:`cpu_load`) follows an idle run, so the
+    two of a pair see the same machine speed (it drifts by tens of per cent within minutes).
+    """
+    run()  # warm-up
+    idle, busy = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        run()
+        idle.append(time.perf_counter() - t0)
+        with cpu_load():
+            t0 = time.perf_counter()
+            run()
+            busy.append(time.perf_counter() - t0)
+    ratios = [i / b for i, b in zip(idle, busy, strict=True)]
+    return statistics.median(idle), statistics.median(busy), statistics.median(ratios)
+
+
 def bare_aba(robot: Any, B: int) -> tuple[float, int, Callable[[], object]]:
     """Bare ``abaInParallel`` samples/s on B states at its best thread count, that count, and the call.
 
@@ -449,27 +469,24 @@ def bench_batch(
             "ratio: sequential / batched",
         )
         if loaded:
-            with cpu_load():
-                t = median_time(
-                    lambda B=B: simulate_batch(
-                        robot, ctrl, ThesisTrajectory(), duration, batch=B, record="metrics"
-                    ),
-                    repeat=3,
-                )
-            rate = B * samples / t
-            ratio = rate / idle[DEFAULT_INTEGRATOR]
+            _, t, ratio = paired_load(
+                lambda B=B: simulate_batch(
+                    robot, ctrl, ThesisTrajectory(), duration, batch=B, record="metrics"
+                ),
+                repeat=3,
+            )
             rep.add(
                 "batch",
                 f"simulate_batch B={B}, beside one CPU-bound process",
-                rate,
+                B * samples / t,
                 "robot-steps/s",
                 ratio,
-                "ratio: loaded / idle",
+                "ratio: loaded / idle throughput, paired runs",
             )
             rep.check(
                 f"simulate_batch B={B} keeps >= 40% of its idle throughput under load",
                 ratio >= 0.4,
-                f"{ratio:.0%}",
+                f"{ratio:.0%} (median of 3 pairs: an idle run, then one beside the busy process)",
             )
     B = max(sizes)
     code = (
@@ -543,14 +560,21 @@ def bench_tune(rep: Report, budget: int, duration: float) -> None:
     def tune() -> None:
         tune_gains("thesis", plants=plants, budget=budget, duration=duration, seed=0)
 
-    idle = median_time(tune, repeat=3)
-    with cpu_load():
-        busy = median_time(tune, repeat=3)
+    idle, busy, ratio = paired_load(tune, repeat=3)
     rep.add("tune", f"tune_gains, budget {budget}, {duration:g} s rollouts", idle, "s", None, "idle")
     rep.add(
-        "tune", "the same beside one CPU-bound process", busy, "s", idle / busy, "ratio: idle / loaded time"
+        "tune",
+        "the same beside one CPU-bound process",
+        busy,
+        "s",
+        ratio,
+        "ratio: idle / loaded time, paired runs",
     )
-    rep.check("tune keeps >= 40% of its idle throughput under load", idle / busy >= 0.4, f"{idle / busy:.0%}")
+    rep.check(
+        "tune keeps >= 40% of its idle throughput under load",
+        ratio >= 0.4,
+        f"{ratio:.0%} (median of 3 pairs: an idle run, then one beside the busy process)",
+    )
 
 
 def bench_dynamics(rep: Report, B: int) -> None:
