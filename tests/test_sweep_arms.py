@@ -268,6 +268,28 @@ def test_a_store_moved_with_its_files_or_read_elsewhere_resumes(tmp_path: Path) 
     SweepStore.open(tmp_path / "named.store", spec, spec.inputs()).close()  # resumes
 
 
+def test_a_store_of_a_urdf_arm_reads_without_the_urdf_it_was_swept_from(tmp_path: Path) -> None:
+    """The store keeps the URDF text it swept (``arm.urdf``): moved alone to another folder, with
+    the original URDF gone, it still reads; a changed copy is refused, not silently used."""
+    source = tmp_path / "source"
+    source.mkdir()
+    (source / "my_ur5.urdf").write_text(UR5_URDF.read_text())
+    (source / "spec.toml").write_text(
+        '[sweep]\nurdf = "my_ur5.urdf"\nduration = 0.05\n[grid]\npayload = [0.0, 0.5]\n'
+    )
+    done = run_sweep(load_spec(source / "spec.toml"), store=source / "store", progress=False)
+    assert (source / "store" / "arm.urdf").read_text() == UR5_URDF.read_text()
+    (source / "store").rename(tmp_path / "elsewhere")
+    for f in source.iterdir():
+        f.unlink()
+    source.rmdir()
+    assert read_store(tmp_path / "elsewhere") == done
+    copy = tmp_path / "elsewhere" / "arm.urdf"
+    copy.write_text(copy.read_text().replace('<mass value="3.7"/>', '<mass value="3.75"/>', 1))
+    with pytest.raises(SweepStoreError, match="not the URDF this store was swept with"):
+        read_store(tmp_path / "elsewhere")
+
+
 def test_arm_plants_need_an_arm_nominal_and_arms_pickle() -> None:
     arm = load_arm("ur5")
     plant = arm_variant(arm, 0.1, 1.0)

@@ -3,6 +3,7 @@
 Store layout (a directory)::
 
     sweep.json            manifest: format, version, robot, spec (canonical), spec hash, inputs hash
+    arm.urdf              a generic arm's URDF text, as swept (``urdf`` specs): the store reads alone
     chunk-000000.npz      one file per finished chunk: its row numbers and output columns
     chunk-000003.npz      ...
 
@@ -46,6 +47,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError
+from ..core.limits import check_limit
 from ..sim.result import atomic_write_bytes, read_npz
 from .rollout import empty_outputs, output_columns
 from .spec import SweepSpec
@@ -65,6 +67,7 @@ STORE_VERSION = 1
 """Version of the store layout written by :class:`SweepStore`."""
 _FORMAT = "scara-pin-sweep-store"
 _MANIFEST = "sweep.json"
+_ARM_URDF = "arm.urdf"
 _LOCK = ".sweep.lock"
 _MANIFEST_BYTES = 16 * 2**20
 """Largest manifest read [bytes]: specs are bounded by the limit ``spec_bytes``, far below."""
@@ -305,6 +308,9 @@ class SweepStore:
             else:
                 text = json.dumps(manifest, indent=1, allow_nan=False).encode()
                 atomic_write_bytes(p / _MANIFEST, lambda fh: fh.write(text))
+            if spec.urdf is not None and not (p / _ARM_URDF).is_file():
+                urdf = spec.nominal().urdf_text.encode()
+                atomic_write_bytes(p / _ARM_URDF, lambda fh: fh.write(urdf))
             for stale in p.glob(".*.tmp"):  # the lock holder is the only writer: all are stale
                 stale.unlink(missing_ok=True)
         except BaseException:
@@ -328,7 +334,7 @@ class SweepStore:
             raise SweepStoreError(f"'{p}' is not a sweep store (no {_MANIFEST})")
         old = _manifest(p)
         try:
-            spec = SweepSpec.from_dict(old["spec"])
+            spec = SweepSpec.from_dict(_with_stored_urdf(p, old))
         except (KeyError, TypeError, ScaraPinError) as e:
             raise SweepStoreError(f"'{p / _MANIFEST}' holds no valid spec ({e}): not a sweep store") from e
         inputs = spec.inputs()
@@ -396,6 +402,34 @@ def _acquire(p: Path) -> int:
     os.ftruncate(fd, 0)
     os.pwrite(fd, str(os.getpid()).encode("ascii"), 0)
     return fd
+
+
+def _with_stored_urdf(p: Path, manifest: dict[str, Any]) -> Any:
+    """Return the manifest's spec, its ``urdf`` pointed at the store's copy when it holds one.
+
+    So a store moved, or copied to another machine, reads without the URDF it was swept from.
+    The copy must be the text the manifest's arm identity names (its SHA-256).
+    """
+    spec = manifest.get("spec")
+    copy = p / _ARM_URDF
+    if not isinstance(spec, dict):
+        return spec
+    sweep = spec.get("sweep")
+    if not (isinstance(sweep, dict) and sweep.get("urdf") and copy.is_file()):
+        return spec
+    robot = manifest.get("robot")
+    expected = robot.get("urdf_sha256") if isinstance(robot, dict) else None
+    try:
+        check_limit("urdf_bytes", copy.stat().st_size, f"URDF copy '{copy}'")
+        digest = hashlib.sha256(copy.read_bytes()).hexdigest()
+    except OSError as e:
+        raise SweepStoreError(f"cannot read '{copy}': {e.strerror or e}") from e
+    if digest != expected:
+        raise SweepStoreError(
+            f"'{copy}' is not the URDF this store was swept with (its SHA-256 differs from the "
+            f"manifest's); restore it, or delete it to read the URDF at {str(sweep['urdf'])!r}"
+        )
+    return {**spec, "sweep": {**sweep, "urdf": str(copy)}}
 
 
 def _same_arm_key(robot: object) -> object:
