@@ -298,16 +298,25 @@ def bench_end_to_end(rep: Report, repeat: int) -> None:
     def run(*args: str) -> None:
         subprocess.run([*exe, *args], check=True, capture_output=True)
 
-    whole = median_time(lambda: run("track", "--json"), repeat=repeat)
-    startup = median_time(lambda: run("track", "--help"), repeat=repeat)
-    rt = 10.0 / (whole - startup)
+    def timed(*args: str) -> float:
+        t0 = time.perf_counter()
+        run(*args)
+        return time.perf_counter() - t0
+
+    run("track", "--json")  # warm-up (file caches)
+    # pairs, each `track --json` right after a `track --help`: the difference of two medians
+    # taken minutes apart moved by 2x on this machine, whose speed drifts
+    pairs = [(timed("track", "--help"), timed("track", "--json")) for _ in range(repeat)]
+    startup = statistics.median(h for h, _ in pairs)
+    whole = statistics.median(w for _, w in pairs)
+    rt = 10.0 / statistics.median(w - h for h, w in pairs)
     rep.add(
         "rollout",
         "scara-pin track --json (10 s), whole process less `track --help`",
         rt,
         "x real time",
         None,
-        f"{whole * 1e3:.0f} ms − {startup * 1e3:.0f} ms start-up",
+        f"{whole * 1e3:.0f} ms − {startup * 1e3:.0f} ms start-up (medians; ratio from paired runs)",
     )
     rep.check("track --json end to end >= 50x real time", rt >= 50, f"{rt:.1f}x")
 
