@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from scara_pin import ParameterError, Robot
-from scara_pin.control.controllers import PID, ComputedTorquePD, FuzzyComputedTorque, FuzzyGains, FuzzyPD
+from scara_pin.control.controllers import (
+    PID,
+    ComputedTorquePD,
+    FuzzyComputedTorque,
+    FuzzyGains,
+    FuzzyPD,
+)
 from scara_pin.control.factory import make_controller
 from scara_pin.fuzzy.tsk import thesis_fis
 
@@ -67,6 +73,29 @@ def test_controllers_accept_batches_and_per_robot_gains(robot: Robot) -> None:
     for c in (FuzzyPD(gravity_nominal=robot), PID(gravity_nominal=robot), ComputedTorquePD(robot)):
         c.reset(5)
         assert c(q, v, qd, vd, ad)[0].shape == (5, 3)
+
+
+def test_batch_gains_follow_the_batch_size_and_reassigned_gains(robot: Robot) -> None:
+    """Batches use full-size (B, n) copies of (n,) gains and friction coefficients (numpy is
+    6x slower on an (n,) operand broadcast over (B, n)); the copies follow B and the gains."""
+    rng = np.random.default_rng(5)
+    ctrl = ComputedTorquePD(robot)
+    for B in (4, 2, 4):
+        q, v = rng.normal(scale=0.1, size=(2, B, 3))
+        qd, vd, ad = rng.normal(scale=0.1, size=(3, 3))
+        tau, u = ctrl(q, v, qd, vd, ad)
+        assert tau.shape == (B, 3)
+        np.testing.assert_array_equal(u, ctrl.kp * (qd - q) + ctrl.kd * (vd - v))
+        np.testing.assert_allclose(tau, robot.inverse_dynamics(q, v, ad + u), rtol=1e-12, atol=1e-12)
+        ctrl.kp = ctrl.kp * 2.0  # a new gain array: the next call must use it
+    pid = PID()
+    q, v = rng.normal(scale=0.1, size=(2, 3, 3))
+    for kd in (pid.kd, np.zeros(3)):
+        pid.kd = kd
+        pid.reset(3)
+        e = -q
+        expected = pid.kp * e + pid.ki * (e * pid.period) + kd * -v
+        np.testing.assert_array_equal(pid(q, v, np.zeros(3), np.zeros(3), np.zeros(3))[1], expected)
 
 
 def test_pid_integrates_the_error() -> None:

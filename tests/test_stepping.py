@@ -17,6 +17,7 @@ from scara_pin.model.arm import WORLD, ThreadChoice
 from scara_pin.sim.batch import simulate_batch
 from scara_pin.sim.metrics import tracking_metrics
 from scara_pin.sim.plant import Plant
+from scara_pin.sim.reference import simulate_reference
 from scara_pin.sim.simulation import simulate
 from scara_pin.sim.stepping import INTEGRATORS
 from scara_pin.sim.trajectory import ThesisTrajectory
@@ -213,6 +214,23 @@ def test_plant_friction_split_is_the_friction_law(robot: Robot) -> None:
     split = plant.dry_adjusted(tau, s) - plant.viscous * v
     law = tau - joint_friction(v, *robot.friction_coefficients, s)
     np.testing.assert_allclose(split, law, rtol=1e-15, atol=1e-15)
+
+
+def test_joints_without_dry_friction_never_stick_and_have_no_events() -> None:
+    """F_c = 0: the friction F_v q̇ is smooth, so neither the start at rest nor a reversal is a
+    stick-slip event (the engine counted one in 2 s, the reference two), and the motion is the
+    reference's. With dry friction the same run has events (test_batch_rows_equal_single_runs)."""
+    smooth = load_robot(params=ScaraParameters(coulomb_friction=(0.0, 0.0, 0.0)))
+    plant = Plant([smooth])
+    stuck, direction = plant.friction_modes(np.zeros((1, 3)))
+    assert not stuck.any() and not direction.any()
+    ctrl = FuzzyComputedTorque(smooth)
+    run = simulate(smooth, ctrl, ThesisTrajectory(), 2.0)
+    ref = simulate_reference(smooth, ctrl, ThesisTrajectory(), 2.0)
+    assert run.metadata["engine"]["friction_events"] == 0
+    assert ref.metadata["engine"]["friction_events"] == 0
+    ours, theirs = ([j.max_abs_position_error for j in tracking_metrics(r).joints] for r in (run, ref))
+    np.testing.assert_allclose(ours, theirs, rtol=2e-3)
 
 
 def test_end_stop_holds_a_joint_pushed_into_it_and_releases_it(robot: Robot) -> None:

@@ -238,16 +238,21 @@ def test_a_store_is_never_resumed_with_another_arm(tmp_path: Path, spec_file: Pa
         SweepStore.open(tmp_path / "s", changed, changed.inputs())
 
 
+def _urdf_spec_folder(folder: Path, urdf: str, extra: str = "") -> Path:
+    """A folder holding the UR5's URDF as ``urdf`` and a two-row payload sweep ``spec.toml`` of it."""
+    folder.mkdir()
+    (folder / urdf).write_text(UR5_URDF.read_text())
+    (folder / "spec.toml").write_text(
+        f'[sweep]\nurdf = "{urdf}"\nduration = 0.05\n{extra}[grid]\npayload = [0.0, 0.5]\n'
+    )
+    return folder
+
+
 def test_a_store_moved_with_its_files_or_read_elsewhere_resumes(tmp_path: Path) -> None:
     """The arm is identified by its URDF text, not its path: a folder of spec, URDF and store
     moved elsewhere resumes (no row runs again); a registered arm's store written in another
     environment (another example-robot-data path) resumes too."""
-    first = tmp_path / "first"
-    first.mkdir()
-    (first / "arm.urdf").write_text(UR5_URDF.read_text())
-    (first / "spec.toml").write_text(
-        '[sweep]\nurdf = "arm.urdf"\nduration = 0.05\nchunk_size = 2\n[grid]\npayload = [0.0, 0.5]\n'
-    )
+    first = _urdf_spec_folder(tmp_path / "first", "arm.urdf", "chunk_size = 2\n")
     done = run_sweep(load_spec(first / "spec.toml"), store=first / "store", progress=False)
     moved = tmp_path / "moved"
     first.rename(moved)
@@ -271,12 +276,7 @@ def test_a_store_moved_with_its_files_or_read_elsewhere_resumes(tmp_path: Path) 
 def test_a_store_of_a_urdf_arm_reads_without_the_urdf_it_was_swept_from(tmp_path: Path) -> None:
     """The store keeps the URDF text it swept (``arm.urdf``): moved alone to another folder, with
     the original URDF gone, it still reads; a changed copy is refused, not silently used."""
-    source = tmp_path / "source"
-    source.mkdir()
-    (source / "my_ur5.urdf").write_text(UR5_URDF.read_text())
-    (source / "spec.toml").write_text(
-        '[sweep]\nurdf = "my_ur5.urdf"\nduration = 0.05\n[grid]\npayload = [0.0, 0.5]\n'
-    )
+    source = _urdf_spec_folder(tmp_path / "source", "my_ur5.urdf")
     done = run_sweep(load_spec(source / "spec.toml"), store=source / "store", progress=False)
     assert (source / "store" / "arm.urdf").read_text() == UR5_URDF.read_text()
     (source / "store").rename(tmp_path / "elsewhere")

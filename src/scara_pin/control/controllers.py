@@ -26,7 +26,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..core.arrays import as_joint_array
+from ..core.arrays import BatchRows, as_joint_array
 from ..core.exceptions import ParameterError, StateError
 from ..fuzzy.tsk import TSKFis, thesis_fis
 from ..model.arm import Arm
@@ -149,6 +149,15 @@ class FuzzyGains:
     def lists(self) -> tuple[list[float], list[float], list[float]]:
         """``error``, ``rate`` and ``output`` of one robot ``(n,)`` as lists of floats (the 1 kHz loop)."""
         return self.error.tolist(), self.rate.tolist(), self.output.tolist()
+
+    @functools.cached_property
+    def rows(self) -> BatchRows:
+        """Cache of ``error``, ``rate`` and ``output`` as ``(B, n)`` arrays (see ``BatchRows``).
+
+        :class:`~scara_pin.core.arrays.BatchRows`: numpy is 6x slower on an ``(n,)`` operand
+        broadcast over ``(B, n)`` than on two ``(B, n)`` arrays.
+        """
+        return BatchRows()
 
     @classmethod
     def from_bandwidth(
@@ -281,7 +290,10 @@ def _fis_dict(fis: TSKFis) -> dict[str, Any]:
 
 
 def _fuzzy_u(fis: TSKFis, gains: FuzzyGains, e: Array, de: Array) -> Array:
-    out: Array = gains.output * np.asarray(fis.evaluate(gains.error * e, gains.rate * de))
+    ge, gr, go = gains.error, gains.rate, gains.output
+    if e.ndim == 2:  # a batch: full-size gains (see BatchRows)
+        ge, gr, go = gains.rows(e.shape[0], ge, gr, go)
+    out: Array = go * np.asarray(fis.evaluate(ge * e, gr * de))
     return out
 
 
@@ -462,6 +474,7 @@ class PID(Controller):
         self.gravity_nominal = gravity_nominal
         self.period = _period(period)
         self._integral: Array = np.zeros(self.joints)
+        self._rows = BatchRows()
 
     def reset(self, batch: int | None = None) -> None:
         """Zero the integrator."""
@@ -471,8 +484,11 @@ class PID(Controller):
     def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the PID effort u."""
         e = q_d - q
+        kp, ki, kd = self.kp, self.ki, self.kd
+        if q.ndim == 2:  # a batch: full-size gains (see BatchRows)
+            kp, ki, kd = self._rows(q.shape[0], kp, ki, kd)
         self._integral = self._integral + e * self.period
-        u = self.kp * e + self.ki * self._integral + self.kd * (v_d - v)
+        u = kp * e + ki * self._integral + kd * (v_d - v)
         tau = u + _gravity(self.gravity_nominal, q) if self.gravity_nominal is not None else u
         return tau, u
 
@@ -509,10 +525,14 @@ class ComputedTorquePD(Controller):
         self.kp, self.kd = _gain(kp, "kp", n=nominal.nv), _gain(kd, "kd", positive=False, n=nominal.nv)
         self.joints = _check_joints(self.kp, nominal, "kp")
         self.period = _period(period)
+        self._rows = BatchRows()
 
     def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
         """Return τ and the acceleration correction u."""
-        u = self.kp * (q_d - q) + self.kd * (v_d - v)
+        kp, kd = self.kp, self.kd
+        if q.ndim == 2:  # a batch: full-size gains (see BatchRows)
+            kp, kd = self._rows(q.shape[0], kp, kd)
+        u = kp * (q_d - q) + kd * (v_d - v)
         return _inverse_dynamics(self.nominal, self.batch_dynamics, q, v, a_d + u), u
 
     def describe(self) -> dict[str, Any]:

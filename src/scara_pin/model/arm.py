@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from ..core.arrays import as_joint_array
+from ..core.arrays import BatchRows, as_joint_array
 from ..core.exceptions import ParameterError, StateError
 from ..core.friction import joint_friction
 
@@ -219,6 +219,7 @@ class Arm:
         viscous.setflags(write=False)
         coulomb.setflags(write=False)
         self._viscous, self._coulomb = viscous, coulomb
+        self._friction_rows = BatchRows()
         self._visual_builder = visual_model
         self._visual: Any = None
 
@@ -228,13 +229,14 @@ class Arm:
         The workspace, the thread pool and the visual model are left out and rebuilt on demand
         (the visual model from ``urdf_text``).
         """
-        transient = ("data", "_pool", "_choice", "_visual_builder", "_visual")
+        transient = ("data", "_pool", "_choice", "_visual_builder", "_visual", "_friction_rows")
         return {k: v for k, v in self.__dict__.items() if k not in transient}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self.data = self.model.createData()
         self._pool = self._choice = self._visual_builder = self._visual = None
+        self._friction_rows = BatchRows()
         for coefficients in (self._viscous, self._coulomb):
             coefficients.setflags(write=False)
 
@@ -334,7 +336,10 @@ class Arm:
         ``check=False`` skips input validation (for trusted float64 arrays in inner loops).
         """
         va = self._joint_array(v, "v") if check else cast(Array, v)
-        return joint_friction(va, self._viscous, self._coulomb)
+        viscous, coulomb = self._viscous, self._coulomb
+        if va.ndim == 2:  # a batch: full-size coefficients (see BatchRows)
+            viscous, coulomb = self._friction_rows(va.shape[0], viscous, coulomb)
+        return joint_friction(va, viscous, coulomb)
 
     def _parallel(self, fn: Any, arrays: list[Array]) -> Array:
         """Batched RNEA/ABA on ``self.threads`` threads (``pin.*InParallel``), else one call."""

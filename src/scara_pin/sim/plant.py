@@ -72,6 +72,9 @@ class Plant:
     ----------
     viscous, coulomb : ndarray, shape (B, n)
         Arm-side friction coefficients F_v [N·m·s/rad, N·s/m] and F_c [N·m, N].
+    dry : ndarray of bool, shape (B, n)
+        Joints with dry friction (F_c > 0): the only ones that stick. Without it the friction
+        is F_v q̇, smooth at q̇ = 0, and a velocity reversal is no event.
     effort_limit, velocity_limit : ndarray, shape (B, n)
         Joint limits from the URDFs [N·m, N] and [rad/s, m/s].
     position_lower, position_upper : ndarray, shape (B, n)
@@ -86,6 +89,7 @@ class Plant:
             raise ParameterError(f"the plant supports at most {MAX_JOINTS} joints, got {self.nv}")
         self.viscous = np.stack([r.friction_coefficients[0] for r in self.robots])
         self.coulomb = np.stack([r.friction_coefficients[1] for r in self.robots])
+        self.dry = self.coulomb > 0.0
         self.effort_limit = np.stack([r.effort_limit for r in self.robots])
         self.velocity_limit = np.stack([r.velocity_limit for r in self.robots])
         limits = [r.position_limits for r in self.robots]
@@ -106,6 +110,16 @@ class Plant:
         self._group_of = np.full(self.batch, -1, dtype=np.intp)
         for gi, g in enumerate(self._groups):
             self._group_of[g.rows] = gi
+
+    def friction_modes(self, v: Array) -> tuple[NDArray[np.bool_], Array]:
+        """Friction modes of the states ``v`` ``(B, n)``: the stuck joints and the slip directions s.
+
+        A joint with dry friction (:attr:`dry`) at rest is stuck (s = 0; :meth:`settle` decides
+        whether it breaks free); a moving one slips, s = sign(q̇). A joint without dry friction
+        never sticks: its s is 0, since F_c s = 0 whatever the direction.
+        """
+        stuck = (v == 0.0) & self.dry
+        return stuck, np.where(self.dry & ~stuck, np.sign(v), 0.0)
 
     def free_acceleration(self, tau_dry: Array) -> Callable[[Array, Array], Array]:
         """Return f(q, q̇) = ABA(q, q̇, tau_dry - F_v q̇) of every row (no joint stuck).
@@ -238,7 +252,8 @@ class Plant:
         """Release stuck joints whose holding force exceeds F_c; return q̈ and τ - F_c s.
 
         ``direction`` and ``stuck`` are updated in place: a released joint slips in the
-        direction of its holding force (the direction it is pushed). One joint per row is
+        direction of its holding force (the direction it is pushed; 0 for a joint without dry
+        friction, see :meth:`friction_modes`). One joint per row is
         released at a time (the largest excess first) and the holding forces recomputed, so
         that the released joint's motion is taken into account for the others. A joint at an
         end stop (``at_stop`` +1 upper, -1 lower) pushed into the stop stays: the stop takes
@@ -259,4 +274,5 @@ class Plant:
             for k in np.flatnonzero(over.any(axis=1)).tolist():
                 j = int(np.argmax(excess[k]))
                 stuck[k, j] = False
-                direction[k, j] = 1.0 if hold[k, j] > 0 else -1.0
+                # without dry friction (a joint released from an end stop) the direction is 0
+                direction[k, j] = (1.0 if hold[k, j] > 0 else -1.0) if coulomb[k, j] > 0.0 else 0.0

@@ -80,8 +80,7 @@ def simulate_reference(
     plant = Plant([robot])
     q, v = initial_state(q0, v0, 1, q_d[0])
     n = q.shape[1]
-    stuck = v == 0.0
-    d = np.where(stuck, 0.0, np.sign(v))
+    stuck, d = plant.friction_modes(v)
     limit = plant.effort_limit[0]
     lower, upper = plant.position_lower[0], plant.position_upper[0]
     Q, V, TAU, U = (np.empty((K + 1, n)) for _ in range(4))
@@ -116,7 +115,7 @@ def simulate_reference(
                     excess.terminal, excess.direction = True, 1.0  # type: ignore[attr-defined]
                     fns.append(excess)
                     kinds.append(("release", j))
-                else:
+                elif d[0, j] != 0.0:  # slipping with dry friction (none: no velocity event)
 
                     def speed(_t: float, x: Array, j: int = j) -> float:
                         return float(x[n + j])

@@ -18,15 +18,17 @@ substeps of length ``dt`` (T a whole multiple of ``dt``) by
 - ``"rk4"``: the classical Runge-Kutta scheme (four ABA per substep, order 4),
 
 with the dry-friction discontinuity handled as an event, not stepped over: inside a substep
-each slipping joint keeps its friction direction; when a joint's velocity reaches zero the
-substep is cut at that instant (located by the Illinois variant of regula falsi on the
-integrator's own solution, exact in one iteration for Euler), the joint is stopped
-(q̇_j = 0), and the set-valued friction law decides whether it sticks or slips on in the other
-direction (:meth:`~scara_pin.sim.plant.Plant.settle`). A stuck joint is re-examined at every
-substep start and breaks free as soon as its holding force exceeds F_c. Without this, a
-sign(q̇) plant chatters at every velocity reversal and fixed-step schemes converge to the
-physical stick-slip solution only slowly; with it, metrics converge as ``dt`` shrinks to the
-reference of :mod:`scara_pin.sim.reference` (tight adaptive integration, the same events).
+each slipping joint keeps its friction direction; when the velocity of a joint with dry
+friction reaches zero the substep is cut at that instant (located by the Illinois variant of
+regula falsi on the integrator's own solution, exact in one iteration for Euler), the joint
+is stopped (q̇_j = 0), and the set-valued friction law decides whether it sticks or slips on
+in the other direction (:meth:`~scara_pin.sim.plant.Plant.settle`). A stuck joint is
+re-examined at every substep start and breaks free as soon as its holding force exceeds F_c.
+Without this, a sign(q̇) plant chatters at every velocity reversal and fixed-step schemes
+converge to the physical stick-slip solution only slowly; with it, metrics converge as ``dt``
+shrinks to the reference of :mod:`scara_pin.sim.reference` (tight adaptive integration, the
+same events). A joint without dry friction (F_c = 0, e.g. the example-robot-data arms) never
+sticks, and its reversals are no events: its friction F_v q̇ is smooth.
 
 States are recorded, and metrics accumulated, at the control samples t = kT.
 """
@@ -155,8 +157,10 @@ class _State:
     def __init__(self, plant: Plant, q: Array, v: Array, integrator: Integrator, end_stops: bool) -> None:
         self.plant = plant
         self.q, self.v = q, v
-        self.stuck = v == 0.0
-        self.direction = np.where(self.stuck, 0.0, np.sign(v))
+        self.stuck, self.direction = plant.friction_modes(v)
+        self.dry = plant.dry
+        # joints without dry friction (direction 0) have no velocity event: their gap s q̇ + 1 > 0
+        self._no_dry = None if self.dry.all() else np.where(self.dry, 0.0, 1.0)
         self.at_stop = np.zeros_like(q)
         self.lower, self.upper = plant.position_lower, plant.position_upper
         self.stops = bool(end_stops and (np.isfinite(self.lower).any() or np.isfinite(self.upper).any()))
@@ -164,9 +168,11 @@ class _State:
         self.scheme = integrator
         self.events = 0
         self.stop_contacts = np.zeros(q.shape[1], dtype=np.intp)
-        n = q.shape[1]
-        self._check = np.empty((q.shape[0], 3 * n if self.stops else n))  # event gaps of the smooth path
-        self._gap_v, self._gap_hi, self._gap_lo = (self._check[:, k * n : (k + 1) * n] for k in range(3))
+        # event gaps of the smooth path: s q̇, then (end stops) the distances to the upper and
+        # lower limits, each block contiguous (an out= of strided rows runs at half the speed)
+        self._check = np.empty((3 if self.stops else 1, *q.shape))
+        self._gap_v, *limit_gaps = self._check
+        self._gap_hi, self._gap_lo = limit_gaps if self.stops else (self._gap_v, self._gap_v)
         self.forced = 0
         # one robot: the smooth path's event test in Python floats (numpy's per-call cost
         # dominates at a few joints); the same comparisons as the array test
@@ -182,16 +188,19 @@ class _State:
         self._dry = self.plant.coulomb * self.direction  # F_c s, as Plant.dry_adjusted computes it
         self.tau_dry = self.tau - self._dry
         self._free = self.plant.free_acceleration(self.tau_dry)  # tau_changed updates tau_dry in place
-        self._directions = self.direction[0].tolist() if self._single else None
+        # one robot: the slipping joints with dry friction and their directions (for _clear)
+        self._directions = (
+            [(j, d) for j, d in enumerate(self.direction[0].tolist()) if d != 0.0] if self._single else None
+        )
 
     def tau_changed(self) -> None:
         """Refresh τ - F_c s after the held efforts changed (the same bits as ``dry_adjusted``)."""
         np.subtract(self.tau, self._dry, out=self.tau_dry)
 
     def _clear(self, q1: list[float], v1: list[float]) -> bool:
-        """One robot: True if no velocity reaches 0 and no joint its limit (all gaps > 0)."""
-        for d, v in zip(cast(list[float], self._directions), v1, strict=True):
-            if not d * v > 0.0:  # written so that NaN is not clear
+        """One robot: True if no slipping joint's velocity reaches 0 and no joint its limit (gaps > 0)."""
+        for j, d in cast(list[tuple[int, float]], self._directions):
+            if not d * v1[j] > 0.0:  # written so that NaN is not clear
                 return False
         if self._bounds is not None:
             for (lo, hi), q in zip(self._bounds, q1, strict=True):
@@ -226,6 +235,8 @@ class _State:
                 self.q, self.v = q1, v1
                 return
             np.multiply(d, v1, out=self._gap_v)
+            if self._no_dry is not None:
+                self._gap_v += self._no_dry
             if self.stops:
                 np.subtract(self.upper, q1, out=self._gap_hi)
                 np.subtract(q1, self.lower, out=self._gap_lo)
@@ -319,7 +330,7 @@ class _State:
         # Zeno guard: stop the joints still crossing and finish the substep with them stuck
         self.forced += int(rows.size)
         q, v, d, st, tau = self.q[rows], self.v[rows], self.direction[rows], self.stuck[rows], self.tau[rows]
-        st |= d * v <= 0.0
+        st |= (d * v <= 0.0) & self.dry[rows]
         d[st], v[st] = 0.0, 0.0
         f = self._modes(rows, plant.dry_adjusted(tau, d, rows), st)
         self.q[rows], self.v[rows] = _scheme_step(self.scheme, f, q, v, f(q, v), rem[:, None])
@@ -457,7 +468,7 @@ def run_loop(
         if noise
         else []
     )
-    noise_buf = np.empty((0, B, 2, n))
+    noise_buf = np.empty((0, 2, B, n))
 
     single = B == 1
     compute = controller.compute
@@ -470,9 +481,10 @@ def run_loop(
             j = k % _NOISE_BLOCK
             if j == 0:
                 m = min(_NOISE_BLOCK, K + 1 - k)
-                noise_buf = np.stack([r.standard_normal((m, 2, n)) for r in rngs], axis=1)
-                noise_buf *= np.stack(noise)
-            qm, vm = q + noise_buf[j, :, 0], v + noise_buf[j, :, 1]
+                # (m, 2, B, n): each sample's position and velocity noise contiguous (B, n) blocks
+                noise_buf = np.stack([r.standard_normal((m, 2, n)) for r in rngs], axis=2)
+                noise_buf *= np.stack(noise)[:, None]
+            qm, vm = q + noise_buf[j, 0], v + noise_buf[j, 1]
             tau_cmd, u = compute(
                 qm[0] if single else qm, vm[0] if single else vm, qd_rows[k], vd_rows[k], ad_rows[k]
             )

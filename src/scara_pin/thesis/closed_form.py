@@ -20,7 +20,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..core.arrays import as_joint_array
+from ..core.arrays import BatchRows, as_joint_array
 from ..core.exceptions import StateError, WorkspaceError
 from ..core.friction import arm_side_coefficients, joint_friction
 from .parameters import THESIS_G0, ScaraParameters
@@ -269,6 +269,10 @@ def gravity(q: ArrayLike, params: ScaraParameters, *, printed: bool = False) -> 
     return np.stack([z, z, z + value], axis=-1)
 
 
+_BATCH_FRICTION = BatchRows()
+"""The friction coefficients of the last thesis-arm batch, ``(B, 3)`` (:func:`inverse_dynamics`)."""
+
+
 @lru_cache(maxsize=64)
 def _friction_coefficients(params: ScaraParameters, printed: bool) -> tuple[Array, Array]:
     return arm_side_coefficients(
@@ -312,7 +316,10 @@ def inverse_dynamics(
     d22 = m2 * l2**2 / 3 + m3 * l2**2 + j2
     H = ((0.5 * m2 + m3) * k) * s2
     w1, w2, a1, a2 = va[..., 0], va[..., 1], aa[..., 0], aa[..., 1]
-    tau = joint_friction(va, *_friction_coefficients(p, False))
+    viscous, coulomb = _friction_coefficients(p, False)
+    if va.ndim == 2:  # a batch: full-size coefficients (see BatchRows)
+        viscous, coulomb = _BATCH_FRICTION(va.shape[0], viscous, coulomb)
+    tau = joint_friction(va, viscous, coulomb)
     tau[..., 0] += d11 * a1 + d12 * a2 - H * (2.0 * w1 * w2 + w2 * w2)
     tau[..., 1] += d12 * a1 + d22 * a2 + H * (w1 * w1)
     tau[..., 2] += (m3 + j3) * aa[..., 2] + m3 * p.g0
