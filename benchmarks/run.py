@@ -467,7 +467,7 @@ def bench_batch(
                 rep.check(
                     f"simulate_batch B={B} ({integrator}) plant evaluations >= 60% of bare abaInParallel",
                     share >= 0.6,
-                    f"{share:.0%} (median of 3 runs, each against a bare measurement just before it)",
+                    f"{share:.1%} (median of 3 runs, each against a bare measurement just before it)",
                 )
         rep.add(
             "batch",
@@ -495,7 +495,7 @@ def bench_batch(
             rep.check(
                 f"simulate_batch B={B} keeps >= 40% of its idle throughput under load",
                 ratio >= 0.4,
-                f"{ratio:.0%} (median of 3 pairs: an idle run, then one beside the busy process)",
+                f"{ratio:.1%} (median of 3 pairs: an idle run, then one beside the busy process)",
             )
     B = max(sizes)
     code = (
@@ -554,7 +554,7 @@ def bench_arm(rep: Report, name: str, B: int, duration: float) -> None:
     rep.check(
         f"simulate_batch {name} B={B} >= 50% of bare abaInParallel",
         share >= 0.5,
-        f"{share:.0%} (median of 3 runs, each against a bare measurement just before it)",
+        f"{share:.1%} (median of 3 runs, each against a bare measurement just before it)",
     )
 
 
@@ -582,7 +582,7 @@ def bench_tune(rep: Report, budget: int, duration: float) -> None:
     rep.check(
         "tune keeps >= 40% of its idle throughput under load",
         ratio >= 0.4,
-        f"{ratio:.0%} (median of 3 pairs: an idle run, then one beside the busy process)",
+        f"{ratio:.1%} (median of 3 pairs: an idle run, then one beside the busy process)",
     )
 
 
