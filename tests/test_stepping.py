@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 
 from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
 from scara_pin.control.controllers import PID, ComputedTorquePD, Controller, FuzzyComputedTorque, FuzzyPD
+from scara_pin.core.arrays import TILE_MIN
 from scara_pin.core.friction import joint_friction
 from scara_pin.model.arm import WORLD, ThreadChoice
 from scara_pin.sim.batch import simulate_batch
@@ -58,6 +59,27 @@ def test_batch_rows_equal_single_runs(robot: Robot, integrator: str) -> None:
         np.testing.assert_allclose(batch.v[i], one.v, rtol=0, atol=1e-12)
         expected = [j.max_abs_position_error for j in tracking_metrics(one).joints]
         np.testing.assert_allclose(batch.metrics.max_abs_position_error[i], expected, rtol=0, atol=1e-12)
+
+
+def test_a_large_batch_equals_single_runs(robot: Robot) -> None:
+    """From TILE_MIN robots the desired motion comes as (B, n) rows, the errors are taken per
+    sample, and gains and friction coefficients are (B, n) copies: each row is still its run."""
+    heavy = load_robot(params=robot.params.with_payload(1.0))
+    plants = [heavy] + [robot] * (TILE_MIN - 1)  # row 0 draws the noise stream of simulate's seed
+    traj = ThesisTrajectory()
+    for ctrl in (FuzzyComputedTorque(robot), PID(gravity_nominal=robot)):
+        noisy = simulate_batch(plants, ctrl, traj, 0.6, noise_std=1e-5, seed=2)
+        one = simulate(heavy, ctrl, traj, 0.6, noise_std=1e-5, seed=2)
+        assert noisy.q is not None and noisy.tau is not None
+        np.testing.assert_allclose(noisy.q[0], one.q, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(noisy.tau[0], one.tau, rtol=0, atol=1e-9)
+        expected = [j.max_abs_position_error for j in tracking_metrics(one).joints]
+        np.testing.assert_allclose(noisy.metrics.max_abs_position_error[0], expected, rtol=0, atol=1e-12)
+        clean = simulate_batch(plants, ctrl, traj, 0.6, record="metrics")
+        alone = [j.max_abs_position_error for j in tracking_metrics(simulate(robot, ctrl, traj, 0.6)).joints]
+        np.testing.assert_allclose(
+            clean.metrics.max_abs_position_error[1:], np.tile(alone, (TILE_MIN - 1, 1)), rtol=0, atol=1e-12
+        )
 
 
 @pytest.mark.parametrize(

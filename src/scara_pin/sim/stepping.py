@@ -44,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..control.controllers import Controller
+from ..core.arrays import TILE_MIN, tile_rows
 from ..core.exceptions import ParameterError, SimulationDivergedError
 from ..core.limits import check_steps
 from .metrics import MetricAccumulator
@@ -474,9 +475,17 @@ def run_loop(
     compute = controller.compute
     controller.reset(None if single else B)
     qd_rows, vd_rows, ad_rows = list(q_d), list(v_d), list(a_d)
+    # a large batch gets sample k's desired motion as (B, n) rows: numpy runs an (n,) operand
+    # broadcast over (B, n) as B inner loops of n values, and the errors of the metrics are then
+    # taken at once, in full-size operations (see scara_pin.core.arrays.tile_rows)
+    tiled = B >= TILE_MIN
     tau = state.tau
     for k in range(K + 1):
         q, v = state.q, state.v  # substeps replace these arrays
+        if tiled:
+            qd_k, vd_k, ad_k = tile_rows(qd_rows[k], B), tile_rows(vd_rows[k], B), tile_rows(ad_rows[k], B)
+        else:
+            qd_k, vd_k, ad_k = qd_rows[k], vd_rows[k], ad_rows[k]
         if noise is not None:
             j = k % _NOISE_BLOCK
             if j == 0:
@@ -485,30 +494,31 @@ def run_loop(
                 noise_buf = np.stack([r.standard_normal((m, 2, n)) for r in rngs], axis=2)
                 noise_buf *= np.stack(noise)[:, None]
             qm, vm = q + noise_buf[j, 0], v + noise_buf[j, 1]
-            tau_cmd, u = compute(
-                qm[0] if single else qm, vm[0] if single else vm, qd_rows[k], vd_rows[k], ad_rows[k]
-            )
+            tau_cmd, u = compute(qm[0] if single else qm, vm[0] if single else vm, qd_k, vd_k, ad_k)
         elif single:
-            tau_cmd, u = compute(q[0], v[0], qd_rows[k], vd_rows[k], ad_rows[k])
+            tau_cmd, u = compute(q[0], v[0], qd_k, vd_k, ad_k)
         else:
-            tau_cmd, u = compute(q, v, qd_rows[k], vd_rows[k], ad_rows[k])
+            tau_cmd, u = compute(q, v, qd_k, vd_k, ad_k)
         np.maximum(tau_cmd, neg_limit, out=tau)  # saturation, in place
         np.minimum(tau, limit, out=tau)
         if any_dead:
             tau[~alive] = 0.0
         state.tau_changed()
         s = k % L
-        buf_q[s], buf_v[s], buf_tau[s] = q, v, tau
+        if tiled:
+            np.subtract(qd_k, q, out=err_q[s])
+            np.subtract(vd_k, v, out=err_v[s])
+        if stride or not tiled:
+            buf_q[s], buf_v[s] = q, v
+        buf_tau[s] = tau
         if buf_u is not None:
             buf_u[s] = u
         if s == L - 1 or k == K:
             k0 = k - s
-            acc.update(
-                t[k0 : k + 1],
-                np.subtract(q_d[k0 : k + 1, None], buf_q[: s + 1], out=err_q[: s + 1]),
-                np.subtract(v_d[k0 : k + 1, None], buf_v[: s + 1], out=err_v[: s + 1]),
-                buf_tau[: s + 1],
-            )
+            if not tiled:  # few robots: the errors of the block at once
+                np.subtract(q_d[k0 : k + 1, None], buf_q[: s + 1], out=err_q[: s + 1])
+                np.subtract(v_d[k0 : k + 1, None], buf_v[: s + 1], out=err_v[: s + 1])
+            acc.update(t[k0 : k + 1], err_q[: s + 1], err_v[: s + 1], buf_tau[: s + 1])
             if stride:
                 sel = np.arange(k0 + (-k0) % stride, k + 1, stride)
                 if sel.size:
