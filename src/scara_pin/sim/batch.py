@@ -218,8 +218,10 @@ def simulate_batch(
     plants : Arm (e.g. Robot) or sequence of Arm
         One plant shared by all robots, or one per robot (different payloads, masses, ...).
     controller : Controller
-        Called once per sample with ``(B, 3)`` arrays (``(3,)`` when B = 1); its gains may be
-        ``(B, 3)``.
+        Called once per sample with ``(B, n)`` arrays (``(n,)`` when B = 1); its gains may be
+        ``(B, n)``. The desired motion q_d, q̇_d, q̈_d comes as ``(n,)`` rows, or, from 64
+        robots (:data:`~scara_pin.core.arrays.TILE_MIN`), as read-only ``(B, n)`` arrays of
+        equal rows.
     trajectory : Trajectory
         Desired motion (the same for every robot).
     duration, dt : float

@@ -170,7 +170,7 @@ class _State:
         self.events = 0
         self.stop_contacts = np.zeros(q.shape[1], dtype=np.intp)
         # event gaps of the smooth path: s q̇, then (end stops) the distances to the upper and
-        # lower limits, each block contiguous (an out= of strided rows runs at half the speed)
+        # lower limits, each block contiguous (an out= of strided rows ran 6x slower at B = 1000)
         self._check = np.empty((3 if self.stops else 1, *q.shape))
         self._gap_v, *limit_gaps = self._check
         self._gap_hi, self._gap_lo = limit_gaps if self.stops else (self._gap_v, self._gap_v)
@@ -408,7 +408,9 @@ def run_loop(
     plant : Plant
         The B simulated robots.
     controller : Controller
-        Called once per control period with ``(B, n)`` arrays (``(n,)`` when B = 1).
+        Called once per control period with ``(B, n)`` arrays (``(n,)`` when B = 1); the
+        desired motion as ``(n,)`` rows, or from :data:`~scara_pin.core.arrays.TILE_MIN` robots
+        as read-only ``(B, n)`` rows (equal rows).
     trajectory : Trajectory
         Desired motion, evaluated at the control samples.
     duration, dt : float
