@@ -58,9 +58,9 @@ __all__ = ["SweepSpec", "load_spec"]
 
 _SWEEP_KEYS = ("scenario", "duration", "dt", "chunk_size")
 _ARM_KEYS = ("robot", "urdf")
+"""``[sweep]`` keys naming a generic arm (at most one; absent: the thesis arm)."""
 _URDF_BY_TEXT = "(a URDF file, identified by its text)"
 """What :attr:`SweepSpec.spec_hash` hashes for a ``urdf`` path (the path itself may move)."""
-"""``[sweep]`` keys naming a generic arm (at most one; absent: the thesis arm)."""
 _MOTION_KEYS = ("amplitude", "frequency")
 """``[sweep]`` keys of a generic arm's motion (:func:`~scara_pin.sim.trajectory.arm_motion`)."""
 _PERIOD = FuzzyComputedTorque.period
