@@ -335,7 +335,10 @@ def test_tune_ur5_from_the_cli(tmp_path: Path) -> None:
 
     text = _cli(*args)
     assert text.returncode == 0, text.stderr
-    assert "fuzzy-ct gains of ur5 (6 joints)" in text.stdout and "error range [rad, rad" in text.stdout
+    assert "fuzzy-ct gains of ur5 (6 joints)" in text.stdout
+    rows = [line.split() for line in text.stdout.splitlines()]
+    cells = {r[0]: r[1:] for r in rows if r and r[0] in load_arm("ur5").joint_names}
+    assert len(cells) == 6 and all(r[0] == "rad" and len(r) == 8 for r in cells.values())  # a row per joint
     snippet = text.stdout[text.stdout.index("[gains.tuned]") :]
     spec = tmp_path / "tuned.toml"
     spec.write_text(

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
+import numpy as np
 import pytest
 
 from scara_pin import ParameterError, Robot, load_robot
@@ -15,8 +17,9 @@ from scara_pin.report.tables import (
     joint_units,
     metric_table,
     metrics_json,
+    tuning_table,
 )
-from scara_pin.sim.metrics import REFERENCE_ERRORS, tracking_metrics
+from scara_pin.sim.metrics import REFERENCE_ERRORS, TrackingMetrics, tracking_metrics
 from scara_pin.sim.result import SimulationResult
 
 
@@ -57,3 +60,34 @@ def test_json_gives_every_number_a_unit(short_result: SimulationResult, robot: R
     assert [j["units"]["effort"] for j in out["joints"]] == ["N·m", "N·m", "N"]
     assert out["steady_max_abs_position_error_units"] == ["rad", "rad", "m"]
     assert all(j["thesis_comparison"]["published_unit"] is None for j in out["joints"])
+
+
+def test_the_tuning_table_has_a_row_per_joint_and_shows_each_joints_worst_plant(
+    short_result: SimulationResult, robot: Robot
+) -> None:
+    m = tracking_metrics(short_result)
+    units = joint_units(robot)
+
+    def plant(scale: tuple[float, ...], steady: float) -> TrackingMetrics:
+        joints = tuple(
+            dataclasses.replace(j, max_abs_torque=k * j.effort_limit, steady_max_abs_position_error=steady)
+            for j, k in zip(m.joints, scale, strict=True)
+        )
+        return dataclasses.replace(m, joints=joints)
+
+    before = [plant((0.1, 0.7, 0.2), 2e-3), plant((0.5, 0.3, 0.2), 4e-3)]  # the worst differs per joint
+    after = [plant((0.2, 0.2, 0.2), 1e-4), plant((0.3, 0.1, 0.4), np.nan)]
+    text = tuning_table(
+        before, after, units, omega=[10, 20, 30], zeta=[1, 1, 0.5], error_range=[0.04, 0.04, 0.01]
+    )
+    rows = {r.split()[0]: r.split()[1:] for r in text.splitlines()[2:5]}
+    assert list(rows) == [j.name for j in m.joints]
+    for (name, cells), u, worst_before, worst_after, w in zip(
+        rows.items(), units, (0.5, 0.7, 0.2), (0.3, 0.2, 0.4), (10, 20, 30), strict=True
+    ):
+        assert cells[0] == u.position, name
+        assert float(cells[1]) == pytest.approx(4e-3) and cells[2] == "n/a"  # NaN is the worst, not skipped
+        assert [float(x) for x in cells[3:6]] == pytest.approx([worst_before, worst_after, w])
+    assert "n/a: the runs end before the steady window (t≥1s)" in text
+    with pytest.raises(ParameterError, match="at least one plant"):
+        tuning_table([], after, units, omega=1, zeta=1, error_range=1)

@@ -146,6 +146,7 @@ def _evaluation(ev: Any, units: tuple[Any, ...], published: bool) -> dict[str, A
 
 
 def _tune(args: argparse.Namespace) -> int:
+    from ..report.tables import tuning_table
     from ..sweep.tuning import tune_gains
     from ..thesis.parameters import ScaraParameters
 
@@ -230,19 +231,16 @@ def _tune(args: argparse.Namespace) -> int:
     on = "; ".join(f"payload {p:g} kg, mass error {e:g}" for p, e in variants)
     head = f"fuzzy-ct gains{arm} tuned on {scenario} ({args.duration:g} s), {res.rollouts} rollouts"
     print(f"{head}; plants: {on}\n")
+    print(f"cost [-]: hand-set {res.before.cost:.4g}, tuned {res.after.cost:.4g}\n")
     print(
-        f"{'gains':<10}{'cost [-]':>10}   max|e| t≥1s per joint [{', '.join(position)}]    max|τ|/limit "
-        "per joint [-] (worst plant)"
-    )
-    for label, ev in (("hand-set", res.before), ("tuned", res.after)):
-        ratio = np.max([[j.max_abs_torque / j.effort_limit for j in m.joints] for m in ev.metrics], axis=0)
-        err = np.max([[j.steady_max_abs_position_error for j in m.joints] for m in ev.metrics], axis=0)
-        errs = "  ".join(f"{e:.3e}" if np.isfinite(e) else "n/a (< 1 s)" for e in err)
-        width = max(36, len(errs) + 2)  # the thesis arm's columns, wider for more joints
-        print(f"{label:<10}{ev.cost:>10.4g}   {errs:<{width}}{np.round(ratio, 3).tolist()}")
-    print(
-        f"\nω [rad/s] {np.round(res.omega, 2).tolist()}, ζ {np.round(res.zeta, 3).tolist()}, "
-        f"error range [{', '.join(position)}] {np.round(res.error_range, 5).tolist()}"
+        tuning_table(
+            res.before.metrics,
+            res.after.metrics,
+            units,
+            omega=res.omega,
+            zeta=res.zeta,
+            error_range=res.error_range,
+        )
     )
     if nominal is None:
         print("\n# for a sweep spec (error = G1, G3, G5; rate = G2, G4, G6; output = G7-G9)\n[gains.tuned]")

@@ -16,6 +16,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+from numpy.typing import ArrayLike
+
 from ..core.exceptions import ParameterError
 from ..sim.metrics import REFERENCE_ERRORS, TrackingMetrics
 
@@ -36,6 +39,7 @@ __all__ = [
     "metric_table",
     "metrics_json",
     "model_check_table",
+    "tuning_table",
 ]
 
 THESIS_UNIT_NOTE = (
@@ -168,6 +172,56 @@ def comparison_table(
             f"{(f'{vel:.3g}' if vel else '-'):>11}  {'unstated' if vel else '':<9}".rstrip()
         )
     rows.append(f"unit: {THESIS_UNIT_NOTE}")
+    return "\n".join(rows)
+
+
+def tuning_table(
+    before: Sequence[TrackingMetrics],
+    after: Sequence[TrackingMetrics],
+    units: Sequence[JointUnits],
+    *,
+    omega: ArrayLike,
+    zeta: ArrayLike,
+    error_range: ArrayLike,
+) -> str:
+    """Per-joint table of hand-set against tuned gains: one row per joint, for any number of joints.
+
+    ``before`` and ``after`` hold the metrics of each plant the gains were tuned on; each joint
+    shows its worst plant. Columns: max |e| for t ≥ ``steady_from`` in the position unit
+    (``n/a`` where the runs end before that window, said under the table), max |τ| over the
+    effort limit [-], then the tuned design values per joint: ω [rad/s], ζ [-] and the error
+    range in the position unit (:meth:`~scara_pin.control.controllers.FuzzyGains.from_bandwidth`).
+    """
+    runs = (*before, *after)
+    if not before or not after:
+        raise ParameterError("tuning_table needs the metrics of at least one plant before and after")
+    for m in runs:
+        _check(m, units)
+    w = max(_name_width(m) for m in runs)
+
+    def worst(ms: Sequence[TrackingMetrics], value: Any) -> Any:
+        return np.max([[value(j) for j in m.joints] for m in ms], axis=0)
+
+    steady = [worst(ms, lambda j: j.steady_max_abs_position_error) for ms in (before, after)]
+    ratio = [worst(ms, lambda j: j.max_abs_torque / j.effort_limit) for ms in (before, after)]
+    ss = f"t≥{before[0].steady_from:g}s"
+
+    def error(x: float) -> str:
+        return f"{x:>12.3e}" if np.isfinite(x) else f"{'n/a':>12}"
+
+    rows = [
+        f"{'':<{w}}{'':<6}{f'max|e| {ss} (worst plant)':^24}  {'max|τ|/limit [-]':^18}  tuned design values",
+        f"{'joint':<{w}}{'unit':<6}{'hand-set':>12}{'tuned':>12}  {'hand-set':>9}{'tuned':>9}"
+        f"  {'ω [rad/s]':>9}{'ζ [-]':>8}{'error range':>13}",
+    ]
+    for k, (j, u) in enumerate(zip(before[0].joints, units, strict=True)):
+        rows.append(
+            f"{j.name:<{w}}{u.position:<6}{error(steady[0][k])}{error(steady[1][k])}"
+            f"  {ratio[0][k]:>9.3f}{ratio[1][k]:>9.3f}"
+            f"  {np.ravel(omega)[k]:>9.2f}{np.ravel(zeta)[k]:>8.3f}{np.ravel(error_range)[k]:>13.4g}"
+        )
+    if not all(np.isfinite(s).all() for s in steady):
+        rows.append(f"n/a: the runs end before the steady window ({ss}); tune with --duration above it")
     return "\n".join(rows)
 
 

@@ -42,6 +42,17 @@ MAX_JOINTS = 62
 """Most joints a plant may have: a set of stuck joints is coded as the bits of one int64."""
 
 
+def _net_effort(tau_dry: Array, viscous: Array, v: Array) -> Array:
+    """τ - F_c s - F_v q̇ [N·m, N]: the effort ABA integrates, from ``tau_dry`` = τ - F_c s.
+
+    The one place the plant applies the friction law's viscous part (thesis eq. A.45): every
+    path (:meth:`Plant.acceleration`, :meth:`Plant.free_acceleration`) calls it, and so gives
+    the same bits.
+    """
+    out: Array = tau_dry - viscous * v
+    return out
+
+
 class _Group:
     """Identical plants advanced by one parallel call (rows of the batch)."""
 
@@ -125,18 +136,18 @@ class Plant:
         """Return f(q, q̇) = ABA(q, q̇, tau_dry - F_v q̇) of every row (no joint stuck).
 
         The smooth path of the stepping engine. ``tau_dry`` = τ - F_c s (:meth:`dry_adjusted`)
-        is read at each call, so the caller may update it in place; the arithmetic is that of
-        :meth:`acceleration`.
+        is read at each call, so the caller may update it in place; the effort is
+        :func:`_net_effort`'s, as in :meth:`acceleration`.
         """
         viscous = self.viscous
         if self.batch > 1:
-            return lambda q, v: self.aba(q, v, tau_dry - viscous * v)
+            return lambda q, v: self.aba(q, v, _net_effort(tau_dry, viscous, v))
         r, visc, tau = self.robots[0], viscous[0], tau_dry[0]
         model, data, aba = r.model, r.data, pin.aba
 
         def free(q: Array, v: Array) -> Array:
             v0 = v[0]
-            return cast(Array, aba(model, data, q[0], v0, tau - visc * v0, WORLD)[None])
+            return cast(Array, aba(model, data, q[0], v0, _net_effort(tau, visc, v0), WORLD)[None])
 
         return free
 
@@ -205,7 +216,7 @@ class Plant:
             Holding forces φ_j of stuck joints [N·m, N] (0 elsewhere); None without stuck joints.
         """
         viscous = self.viscous if rows is None else self.viscous[rows]
-        tau_net = tau_dry - viscous * v
+        tau_net = _net_effort(tau_dry, viscous, v)
         a = self.aba(q, v, tau_net, rows)
         if stuck is None:
             return a, None
