@@ -266,6 +266,19 @@ def test_exported_html_shows_both_paths_the_floor_and_its_controls(
     assert tab.blocked == []
 
 
+def test_exported_html_says_so_when_the_browser_cannot_unpack_its_scene(
+    tab: Tab, short_result: SimulationResult, tmp_path: Path, robot: scara_pin.Robot
+) -> None:
+    path = export_html(short_result, tmp_path / "run.html", robot=robot)
+    tab.page.add_init_script("delete window.DecompressionStream")  # a browser from before 2023
+    page = tab.open(path.as_uri(), allow="file://")
+    page.wait_for_function("() => document.getElementById('scara-pin-hint').textContent.includes('16.4')")
+    assert "cannot unpack the scene" in page.inner_text("#scara-pin-hint")
+    assert page.evaluate("viewer.animator.actions.length") == 0  # no half-built scene
+    assert tab.errors == []
+    assert tab.blocked == []
+
+
 @pytest.mark.slow
 def test_panda_export_shows_its_meshes_and_animates_offline(
     tab: Tab,

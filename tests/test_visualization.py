@@ -14,6 +14,7 @@ import socket
 import subprocess
 import sys
 import time
+import zlib
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
@@ -46,9 +47,9 @@ from scara_pin.viz.visualization import (
 
 def embedded_commands(page: str) -> list[dict[str, Any]]:
     """Decode the msgpack commands a page built by ``playback_html`` replays."""
-    match = re.search(r"^(\[.*\])\.forEach", page, flags=re.MULTILINE)
+    match = re.search(r"Promise\.all\((\[.*\])\.map\(inflate\)\)", page)
     assert match is not None
-    return [umsgpack.unpackb(base64.b64decode(c)) for c in json.loads(match.group(1))]
+    return [umsgpack.unpackb(zlib.decompress(base64.b64decode(c))) for c in json.loads(match.group(1))]
 
 
 # --- standalone HTML -------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import zlib
 from pathlib import Path
 
 import meshcat
@@ -62,12 +63,12 @@ def test_panda_page_embeds_each_mesh_once_and_animates_the_visuals(
         assert mesh["format"] == "dae"
         assert mesh["data"] == Path(g.meshPath).read_text()
 
-    # size: every mesh once (base64 of msgpack: 4/3), the viewer, and a small rest
-    mesh_bytes = sum(Path(g.meshPath).stat().st_size for g in visual.geometryObjects)
+    # size: every mesh once, deflated (base64: 4/3), the viewer, and a small rest
+    deflated = sum(len(zlib.compress(Path(g.meshPath).read_bytes(), 6)) for g in visual.geometryObjects)
     viewer_js = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").stat().st_size
     size = path.stat().st_size
-    assert size <= 30 * MIB
-    assert size - viewer_js - 4 / 3 * mesh_bytes < 1 * MIB
+    assert size <= 8 * MIB  # the 10.6 MB of Collada text deflate to about 3.6 MiB
+    assert size - viewer_js - 4 / 3 * deflated < 0.5 * MIB
 
     # the hand's keyframes are its placement by Pinocchio's kinematics at the keyframe times
     (anim,) = [c for c in commands if c["type"] == "set_animation"]

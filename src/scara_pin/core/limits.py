@@ -93,7 +93,7 @@ LIMITS: dict[str, Limit] = {
             "mesh_bytes",
             256 * 2**20,
             "bytes",
-            "mesh files and textures a visual model reads and an HTML export embeds (Panda: 13.4 MiB)",
+            "mesh files and textures a visual model reads and an HTML export embeds (Panda: 10.1 MiB)",
         ),
         Limit(
             "npz_array_elements",

@@ -33,6 +33,7 @@ import os
 import posixpath
 import time
 import weakref
+import zlib
 from collections.abc import Callable, Sequence
 from os import PathLike
 from pathlib import Path
@@ -471,12 +472,29 @@ body {{ margin: 0; }}
 <script>{viewer_js}</script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-{commands}.forEach(function (b64) {{
-  var bin = atob(b64), bytes = new Uint8Array(bin.length);
-  for (var i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
-  viewer.handle_command_bytearray(bytes);
-}});
 (function () {{
+  // the scene's commands, each deflated (zlib) then base64-encoded: unpacked in order, then replayed
+  var hint = document.getElementById("scara-pin-hint");
+  function inflate(b64) {{
+    var bin = atob(b64), bytes = new Uint8Array(bin.length);
+    for (var i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+    var stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream("deflate"));
+    return new Response(stream).arrayBuffer();
+  }}
+  if (typeof DecompressionStream === "undefined") {{
+    hint.textContent = "this browser cannot unpack the scene: it needs DecompressionStream "
+      + "(Chrome 80, Firefox 113, Safari 16.4 or later)";
+    return;
+  }}
+  Promise.all({commands}.map(inflate)).then(function (buffers) {{
+    buffers.forEach(function (b) {{ viewer.handle_command_bytearray(new Uint8Array(b)); }});
+    controls();
+  }}).catch(function (e) {{
+    hint.textContent = "the scene could not be unpacked: " + e;
+    console.error(e);
+  }});
+}})();
+function controls() {{
   var animator = viewer.animator, play = document.getElementById("scara-pin-play");
   var scrub = document.getElementById("scara-pin-scrub"), clock = document.getElementById("scara-pin-time");
   function show() {{
@@ -505,7 +523,7 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
     show();
     requestAnimationFrame(tick);
   }})();
-}})();
+}}
 </script>
 </body>
 </html>
@@ -554,7 +572,7 @@ def playback_html(
         legend=legend,
         duration=f"{result.duration:g}",
         viewer_js=viewer_js.read_text(encoding="utf-8").replace("</script", "<\\/script"),
-        commands=json.dumps([base64.b64encode(c).decode("ascii") for c in window.commands]),
+        commands=json.dumps([base64.b64encode(zlib.compress(c, 6)).decode("ascii") for c in window.commands]),
     )
 
 
@@ -577,11 +595,14 @@ def export_html(
     time (the space bar plays and pauses too); meshcat's own controls stay under Open Controls
     → Animations. It needs no server and no network.
 
-    Size (measured, ``fps=30``): the 10 s thesis run at 1 kHz gives about 1.2 MB, 0.85 MB of
-    it meshcat's viewer. The 10 s Panda run at 1 kHz (7 joints, fingers locked, 11 Collada
-    meshes of 10.6 MB) gives 14.7 MiB: the meshes 13.4 MiB (base64 of their bytes: 4/3), the
-    animation 0.3 MiB, the paths and floor 0.14 MiB. The meshes do not grow with the run; the
-    animation grows with duration × ``fps`` × the number of visuals.
+    The scene's commands are stored deflated (zlib, level 6) and base64-encoded; the page
+    unpacks them with the browser's ``DecompressionStream`` (Chrome 80, Firefox 113, Safari 16.4
+    or later; an older browser shows a note instead of the scene). Size (measured, ``fps=30``):
+    the 10 s thesis run at 1 kHz gives 0.97 MB, 0.85 MB of it meshcat's viewer. The 10 s Panda
+    run at 1 kHz (7 joints, fingers locked, 11 Collada meshes of 10.6 MB) gives 5.9 MiB: the
+    meshes 4.9 MiB, the viewer 0.8 MiB (14.7 MiB before the commands were deflated). Other
+    arms: UR5 3.6 MiB, Unitree Z1 8.7 MiB, SO-101 9.9 MiB. The meshes do not grow with the run;
+    the animation grows with duration × ``fps`` × the number of visuals.
 
     Parameters
     ----------
