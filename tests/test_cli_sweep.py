@@ -113,6 +113,10 @@ def test_workers_and_a_local_dask_cluster_give_the_same_table(tmp_path: Path, sp
         (["sweep", "{spec}", "--workers", "0"], "--workers must be >= 1"),
         (["tune", "--budget", "10"], "buys less than two generations"),
         (["tune", "--payload", "-1"], "--payload -1: every payload must be >= 0 kg"),
+        # a bad horizon used to surface inside SciPy as an internal error (exit 3)
+        (["tune", "--duration", "0", "--budget", "300"], "duration must be a positive number of seconds"),
+        (["tune", "--duration", "nan", "--budget", "300"], "got nan"),
+        (["tune", "--duration", "0.0005", "--budget", "300"], "multiple of the controller period 0.001 s"),
     ],
 )
 def test_bad_input_exits_two_without_traceback(

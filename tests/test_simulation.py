@@ -1,11 +1,13 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from numpy.typing import ArrayLike, NDArray
 
 from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
 from scara_pin.control.controllers import PID, FuzzyComputedTorque, FuzzyGains
@@ -15,9 +17,10 @@ from scara_pin.report.plotting import plot_tracking
 from scara_pin.report.tables import comparison_table, joint_units
 from scara_pin.sim.batch import simulate_batch
 from scara_pin.sim.metrics import REFERENCE_ERRORS, MetricAccumulator, tracking_metrics
+from scara_pin.sim.reference import simulate_reference
 from scara_pin.sim.result import SimulationResult
 from scara_pin.sim.simulation import simulate
-from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.sim.trajectory import JointSinusoid, ThesisTrajectory, Trajectory
 
 THESIS_BOUND = 0.012  # thesis ch. 4: max tracking error of its TSK controller
 
@@ -111,6 +114,31 @@ def test_bad_arguments(robot: Robot, kwargs: dict[str, object], match: str) -> N
         simulate(robot, FuzzyComputedTorque(robot), ThesisTrajectory(), **args)  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="whole multiple of dt"):
         simulate(robot, FuzzyComputedTorque(robot, period=1.5e-3), ThesisTrajectory(), 1.0)
+
+
+@dataclass(frozen=True)
+class _Gap(Trajectory):
+    """The thesis motion with a hole: NaN desired velocities from t = 0.2 s (a user's bug)."""
+
+    name: str = "gap"
+
+    def __call__(self, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        q, v, a = ThesisTrajectory()(t)
+        return q, np.where(np.asarray(t)[:, None] >= 0.2, np.nan, v), a
+
+
+def test_a_trajectory_for_another_arm_or_with_nan_is_refused(robot: Robot) -> None:
+    seven = JointSinusoid.around(np.zeros(7), 0.2, 1.0)
+    ctrl = FuzzyComputedTorque(robot)
+    for run in (
+        lambda traj: simulate(robot, ctrl, traj, 0.5),
+        lambda traj: simulate_batch(robot, ctrl, traj, 0.5, batch=4),
+        lambda traj: simulate_reference(robot, ctrl, traj, 0.5),
+    ):
+        with pytest.raises(ParameterError, match=r"shape \(\d+, 7\) at \d+ instants; this arm has 3 joints"):
+            run(seven)
+        with pytest.raises(ParameterError, match=r"'gap' gives non-finite desired velocities at t = 0\.2 s"):
+            run(_Gap())
 
 
 def test_saved_run_reloads_bit_identical(thesis_result: SimulationResult, tmp_path: Path) -> None:

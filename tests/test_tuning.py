@@ -18,7 +18,7 @@ from scara_pin.control.controllers import FuzzyComputedTorque, FuzzyGains
 from scara_pin.core.exceptions import ParameterError
 from scara_pin.sim.metrics import BatchMetrics, tracking_metrics
 from scara_pin.sim.simulation import simulate
-from scara_pin.sim.trajectory import ThesisTrajectory
+from scara_pin.sim.trajectory import JointSinusoid, ThesisTrajectory
 from scara_pin.sweep.tuning import GainBounds, TrackingCost, TuningResult, evaluate_gains, tune_gains
 
 
@@ -133,3 +133,8 @@ def test_bad_arguments_are_refused() -> None:
         TrackingCost(aggregate="median")  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="popsize"):
         tune_gains(popsize=0)
+    with pytest.raises(ParameterError, match="duration must be a positive number"):
+        tune_gains(budget=100, popsize=1, duration=0.0)
+    # an error found by the rollouts, inside SciPy's optimiser, comes back as it is (not a RuntimeError)
+    with pytest.raises(ParameterError, match="this arm has 3 joints"):
+        tune_gains(JointSinusoid.around(np.zeros(7), 0.2, 1.0), budget=100, popsize=1, duration=0.2)

@@ -28,7 +28,7 @@ from .metrics import STEADY_FROM, BatchMetrics
 from .plant import Plant
 from .result import SimulationResult
 from .stepping import INTEGRATORS, Integrator, LoopOutput, run_loop
-from .trajectory import Trajectory
+from .trajectory import Trajectory, desired_motion
 
 __all__ = ["DEFAULT_DT", "DEFAULT_INTEGRATOR", "BatchResult", "Record", "simulate_batch"]
 
@@ -269,7 +269,7 @@ def simulate_batch(
         raise ParameterError(f"decimate must be an integer >= 1, got {decimate!r}")
     check_integrator(integrator)
     stride = {"full": 1, "decimated": int(decimate), "metrics": 0}[record]
-    start = np.asarray(trajectory(np.zeros(1))[0][0], dtype=np.float64)
+    start = desired_motion(trajectory, np.zeros(1), int(group[0].model.nv))[0][0]
     q_init, v_init = initial_state(q0, v0, B, start)
     noise = noise_levels(noise_std, q_init.shape[1])
     # A batch's cores belong to Pinocchio's OpenMP threads: a BLAS library on threads of its own

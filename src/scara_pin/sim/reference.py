@@ -26,7 +26,7 @@ from .metrics import STEADY_FROM, MetricAccumulator, TrackingMetrics
 from .plant import Plant
 from .result import SimulationResult
 from .stepping import LoopOutput, control_samples
-from .trajectory import Trajectory
+from .trajectory import Trajectory, desired_motion
 
 __all__ = ["CONVERGED_ABS", "CONVERGED_REL", "MetricAgreement", "agreement", "simulate_reference"]
 
@@ -76,7 +76,7 @@ def simulate_reference(
     T = controller.period
     K, _ = control_samples(duration, T, T)
     t = np.arange(K + 1, dtype=np.float64) * T
-    q_d, v_d, a_d = trajectory(t)
+    q_d, v_d, a_d = desired_motion(trajectory, t, int(robot.model.nv))
     plant = Plant([robot])
     q, v = initial_state(q0, v0, 1, q_d[0])
     n = q.shape[1]

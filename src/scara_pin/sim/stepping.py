@@ -49,7 +49,7 @@ from ..core.exceptions import ParameterError, SimulationDivergedError
 from ..core.limits import check_steps
 from .metrics import MetricAccumulator
 from .plant import Plant, Rows
-from .trajectory import Trajectory
+from .trajectory import Trajectory, desired_motion
 
 __all__ = ["INTEGRATORS", "RUNAWAY_SPEED_FACTOR", "Integrator", "LoopOutput", "control_samples", "run_loop"]
 
@@ -439,7 +439,7 @@ def run_loop(
     B, n = q0.shape
     T = controller.period
     t = np.arange(K + 1, dtype=np.float64) * T
-    q_d, v_d, a_d = trajectory(t)
+    q_d, v_d, a_d = desired_motion(trajectory, t, n)
     if end_stops:
         outside = (q0 < plant.position_lower) | (q0 > plant.position_upper)
         if outside.any():

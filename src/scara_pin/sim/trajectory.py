@@ -45,6 +45,7 @@ __all__ = [
     "ThesisTrajectory",
     "Trajectory",
     "arm_motion",
+    "desired_motion",
     "scenario",
 ]
 
@@ -71,6 +72,37 @@ class Trajectory(ABC):
     def describe(self) -> dict[str, Any]:
         """JSON-ready description (kind and parameters) for result metadata."""
         return {"kind": type(self).__name__, **asdict(self)}  # type: ignore[call-overload]
+
+
+def desired_motion(trajectory: Trajectory, t: Array, joints: int) -> tuple[Array, Array, Array]:
+    """``trajectory(t)`` checked for a run of an arm of ``joints`` joints.
+
+    Returns
+    -------
+    q_d, v_d, a_d : ndarray, shape (len(t), joints)
+        Desired positions, velocities and accelerations [rad, m; rad/s, m/s; rad/s², m/s²].
+
+    Raises
+    ------
+    ParameterError
+        If the trajectory gives another shape (a motion for another number of joints) or NaN
+        or inf (e.g. a user's trajectory class).
+    """
+    out = tuple(np.asarray(x, dtype=np.float64) for x in trajectory(t))
+    for name, x in zip(("positions", "velocities", "accelerations"), out, strict=True):
+        if x.shape != (t.size, joints):
+            raise ParameterError(
+                f"the trajectory {trajectory.name!r} gives desired {name} of shape {x.shape} at "
+                f"{t.size} instants; this arm has {joints} joints, so ({t.size}, {joints}) is needed: "
+                "give a trajectory for this arm (e.g. JointSinusoid.around(arm.params.home, ...))"
+            )
+        if not np.isfinite(x).all():
+            k = int(np.argwhere(~np.isfinite(x))[0, 0])
+            raise ParameterError(
+                f"the trajectory {trajectory.name!r} gives non-finite desired {name} at t = {t[k]:.6g} s"
+            )
+    q_d, v_d, a_d = out
+    return q_d, v_d, a_d
 
 
 @dataclass(frozen=True)

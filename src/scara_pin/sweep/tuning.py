@@ -52,10 +52,11 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..control.controllers import ARM_ERROR_RANGE, FuzzyGains
-from ..core.exceptions import MissingDependencyError, ParameterError
+from ..control.controllers import ARM_ERROR_RANGE, Controller, FuzzyGains
+from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError
 from ..model.arm import Arm
 from ..sim.metrics import STEADY_FROM, BatchMetrics, TrackingMetrics
+from ..sim.stepping import control_samples
 from ..sim.trajectory import Trajectory, arm_motion
 from ..sim.trajectory import scenario as make_scenario
 from ..thesis.parameters import ScaraParameters
@@ -402,8 +403,9 @@ def tune_gains(
     Raises
     ------
     ParameterError
-        If the budget buys less than two generations, for invalid bounds or popsize, or plants
-        that are not of the nominal arm.
+        If the budget buys less than two generations, for invalid bounds or popsize, plants
+        that are not of the nominal arm, or a ``duration`` that is not a positive whole number
+        of 1 ms control periods (``dt`` dividing the period).
     MissingDependencyError
         Without SciPy.
     """
@@ -411,6 +413,7 @@ def tune_gains(
         optimize = importlib.import_module("scipy.optimize")
     except ImportError as e:
         raise MissingDependencyError("tune_gains needs SciPy: pip install 'scara-pin[tune]'") from e
+    control_samples(duration, dt, Controller.period)  # a bad horizon fails here, not inside SciPy
     setup = _setup(scenario, plants, nominal, duration, cost)
     cost, traj, variants, n = setup.cost, setup.trajectory, setup.variants, setup.joints
     if bounds is None:
@@ -461,18 +464,23 @@ def tune_gains(
         np.broadcast_to(np.asarray(hand[k], dtype=np.float64), (n,)) for k in ("omega", "zeta", "error_range")
     ]
     start = np.log(np.concatenate(defaults))  # the hand-set gains
-    res = optimize.differential_evolution(
-        population_cost,
-        [tuple(b) for b in box],
-        maxiter=generations,
-        popsize=popsize,
-        tol=0.0,
-        seed=seed,
-        polish=False,
-        x0=np.clip(start, box[:, 0], box[:, 1]),
-        updating="deferred",
-        vectorized=True,
-    )
+    try:
+        res = optimize.differential_evolution(
+            population_cost,
+            [tuple(b) for b in box],
+            maxiter=generations,
+            popsize=popsize,
+            tol=0.0,
+            seed=seed,
+            polish=False,
+            x0=np.clip(start, box[:, 0], box[:, 1]),
+            updating="deferred",
+            vectorized=True,
+        )
+    except RuntimeError as e:  # SciPy wraps a ValueError of the cost function: give back ours
+        if isinstance(e.__cause__, ScaraPinError):
+            raise e.__cause__ from None
+        raise
     best = _gains_of(np.asarray(res.x), setup.arm)
     kw: dict[str, Any] = {
         "plants": variants,
