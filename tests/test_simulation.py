@@ -139,6 +139,10 @@ def test_a_trajectory_for_another_arm_or_with_nan_is_refused(robot: Robot) -> No
             run(seven)
         with pytest.raises(ParameterError, match=r"'gap' gives non-finite desired velocities at t = 0\.2 s"):
             run(_Gap())
+        with pytest.raises(ParameterError, match="returned 2 arrays; a trajectory returns three"):
+            run(lambda t: ThesisTrajectory()(t)[:2])
+        with pytest.raises(ParameterError, match="must return arrays of numbers"):
+            run(lambda t: ("q", "v", "a"))
 
 
 def test_saved_run_reloads_bit_identical(thesis_result: SimulationResult, tmp_path: Path) -> None:

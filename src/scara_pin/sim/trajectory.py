@@ -85,21 +85,30 @@ def desired_motion(trajectory: Trajectory, t: Array, joints: int) -> tuple[Array
     Raises
     ------
     ParameterError
-        If the trajectory gives another shape (a motion for another number of joints) or NaN
-        or inf (e.g. a user's trajectory class).
+        If the trajectory does not return three arrays of numbers, gives another shape (a
+        motion for another number of joints) or NaN or inf (e.g. a user's trajectory class).
     """
-    out = tuple(np.asarray(x, dtype=np.float64) for x in trajectory(t))
+    label = getattr(trajectory, "name", type(trajectory).__name__)
+    values = trajectory(t)
+    try:
+        out = tuple(np.asarray(x, dtype=np.float64) for x in values)
+    except (TypeError, ValueError) as e:
+        raise ParameterError(f"the trajectory {label!r} must return arrays of numbers: {e}") from e
+    if len(out) != 3:
+        raise ParameterError(
+            f"the trajectory {label!r} returned {len(out)} arrays; a trajectory returns three: q_d, v_d, a_d"
+        )
     for name, x in zip(("positions", "velocities", "accelerations"), out, strict=True):
         if x.shape != (t.size, joints):
             raise ParameterError(
-                f"the trajectory {trajectory.name!r} gives desired {name} of shape {x.shape} at "
+                f"the trajectory {label!r} gives desired {name} of shape {x.shape} at "
                 f"{t.size} instants; this arm has {joints} joints, so ({t.size}, {joints}) is needed: "
                 "give a trajectory for this arm (e.g. JointSinusoid.around(arm.params.home, ...))"
             )
         if not np.isfinite(x).all():
             k = int(np.argwhere(~np.isfinite(x))[0, 0])
             raise ParameterError(
-                f"the trajectory {trajectory.name!r} gives non-finite desired {name} at t = {t[k]:.6g} s"
+                f"the trajectory {label!r} gives non-finite desired {name} at t = {t[k]:.6g} s"
             )
     q_d, v_d, a_d = out
     return q_d, v_d, a_d
