@@ -200,6 +200,7 @@ def fis_text() -> str:
         ),
         ("fll", "range: -2.0 2.0", "range: -2.0 nan", "expected numbers"),
         ("fll", "push_neg with 0.8", "push_neg with 1.5", "rule weight"),
+        ("fis", "1 1, 1 (1) : 1", "1 1, 1 (1 2) : 1", "rule weight '1 2' must be a number in [0, 1]"),
         ("fll", "if err is pos and rate is speed_up", "if err is neg and rate is slow_down", "second rule"),
         (
             "fis",
@@ -284,6 +285,19 @@ def test_unsupported_features_are_named_with_their_line(fmt: str, old: str, new:
         parse(bad, "hand.x")
     assert f"hand.x, line {changed_line(text, bad)}:" in str(err.value)
     assert "not supported" in str(err.value)
+
+
+def test_a_pipe_device_or_wrong_type_is_refused(tmp_path: Path) -> None:
+    pipe = tmp_path / "pipe.fis"
+    os.mkfifo(pipe)  # opening it would block for ever
+    for path in (pipe, Path("/dev/zero")):
+        with pytest.raises(FISFormatError, match="is not a regular file"):
+            load_fis(path)
+    with pytest.raises(FISFormatError, match="must be a str or path-like, got 5"):
+        load_fis(5)  # type: ignore[arg-type]
+    for parse in (parse_fis, parse_fll):
+        with pytest.raises(FISFormatError, match="the text must be a str, got bytes"):
+            parse(b"[System]")  # type: ignore[arg-type]
 
 
 def test_input_size_is_bounded(tmp_path: Path) -> None:

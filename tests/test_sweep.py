@@ -229,6 +229,16 @@ def test_missing_spec_file() -> None:
         load_spec("no/such/spec.toml")
 
 
+def test_a_pipe_or_device_is_refused_without_reading_it(tmp_path: Path) -> None:
+    pipe = tmp_path / "pipe.toml"
+    os.mkfifo(pipe)  # reading it would block for ever
+    for path in (pipe, Path("/dev/zero")):  # /dev/zero: st_size 0, and no end
+        with pytest.raises(SweepSpecError, match="is not a regular file"):
+            load_spec(path)
+    with pytest.raises(SweepSpecError, match="holds a NUL byte"):
+        load_spec(str(tmp_path / "a\x00.toml"))
+
+
 def test_every_variable_is_documented() -> None:
     import scara_pin.sweep.variables as v
 

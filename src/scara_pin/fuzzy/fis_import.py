@@ -198,7 +198,8 @@ def _numbers(system: _System, line: int, text: str, what: str) -> list[float]:
 
 
 def _weight(system: _System, line: int, text: str) -> float:
-    (w,) = _numbers(system, line, text, "rule weight") or [float("nan")]
+    values = _numbers(system, line, text, "rule weight")
+    w = values[0] if len(values) == 1 else float("nan")  # none, or several: not one weight
     if not 0.0 <= w <= 1.0:
         raise system.fail(line, f"rule weight {text.strip()!r} must be a number in [0, 1]")
     return w
@@ -265,6 +266,8 @@ def parse_fis(text: str, source: str = "<fis>") -> TSKFis:
     FISFormatError
         For malformed text, with the line number.
     """
+    if not isinstance(text, str):
+        raise FISFormatError(f"{source}: the text must be a str, got {type(text).__name__}")
     system = _System(source)
     if len(text) > MAX_FILE_BYTES:
         raise system.fail(1, f"text longer than {MAX_FILE_BYTES} characters")
@@ -466,6 +469,8 @@ def parse_fll(text: str, source: str = "<fll>") -> TSKFis:
     FISFormatError
         For malformed text, with the line number.
     """
+    if not isinstance(text, str):
+        raise FISFormatError(f"{source}: the text must be a str, got {type(text).__name__}")
     system = _System(source)
     if len(text) > MAX_FILE_BYTES:
         raise system.fail(1, f"text longer than {MAX_FILE_BYTES} characters")
@@ -662,7 +667,11 @@ def load_fis(path: str | PathLike[str]) -> TSKFis:
     FISUnsupportedError
         A feature the engine lacks.
     """
+    if not isinstance(path, str | PathLike) or "\x00" in str(path):
+        raise FISFormatError(f"a fuzzy system file path must be a str or path-like, got {path!r}")
     p = Path(path)
+    if p.exists() and not p.is_file():  # a pipe would block at open, a device never end
+        raise FISFormatError(f"{p} is not a regular file; give a .fis or .fll file")
     if p.suffix.lower() not in (".fis", ".fll"):
         raise FISFormatError(f"{p}: unknown suffix {p.suffix!r}; expected .fis (MATLAB) or .fll (fuzzylite)")
     try:

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from ..control.controllers import FuzzyComputedTorque, FuzzyGains
 from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError
-from ..core.limits import check_limit, check_steps
+from ..core.limits import check_limit, check_steps, get_limit
 from ..model.arm import Arm
 from ..model.arms import load_arm, with_mass_scale
 from ..sim.trajectory import ARM_AMPLITUDE, ARM_FREQUENCY, ARM_MOTIONS, arm_motion
@@ -481,11 +481,19 @@ def load_spec(
     if not isinstance(path, (str, PathLike)):
         raise SweepSpecError(f"a sweep spec path must be a str or path-like, got {type(path).__name__}")
     p = Path(path)
+    if "\x00" in str(p):
+        raise SweepSpecError(f"the sweep spec path {str(p)!r} holds a NUL byte; give a .toml file")
     try:
         if p.is_dir():
             raise SweepSpecError(f"the sweep spec '{p}' is a directory; give a .toml file")
+        if p.exists() and not p.is_file():  # a pipe would block, a device never end
+            raise SweepSpecError(f"the sweep spec '{p}' is not a regular file; give a .toml file")
+        limit = get_limit("spec_bytes")
         check_limit("spec_bytes", p.stat().st_size, f"the sweep spec '{p}'")
-        text = p.read_bytes().decode("utf-8")
+        with p.open("rb") as f:
+            data = f.read(limit + 1)  # bounded even if the file grows meanwhile
+        check_limit("spec_bytes", len(data), f"the sweep spec '{p}'")
+        text = data.decode("utf-8")
     except OSError as e:
         raise SweepSpecError(f"cannot read the sweep spec '{p}': {e.strerror or e}") from e
     except UnicodeDecodeError as e:
