@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from scara_pin import load_robot
 from scara_pin.cli.main import main
-from scara_pin.control.controllers import FuzzyComputedTorque
+from scara_pin.control.controllers import FuzzyComputedTorque, FuzzyGains
 from scara_pin.core.exceptions import LimitExceededError, ParameterError, SweepSpecError
 from scara_pin.core.limits import (
     LIMITS,
@@ -20,6 +22,8 @@ from scara_pin.core.limits import (
     raised_limits,
     set_limit,
 )
+from scara_pin.fuzzy.tsk import thesis_fis
+from scara_pin.sim.batch import simulate_batch
 from scara_pin.sim.simulation import simulate
 from scara_pin.sim.trajectory import ThesisTrajectory
 from scara_pin.sweep.runner import load_spec
@@ -72,6 +76,27 @@ def test_duration_1e6_refused_before_allocating(capsys: pytest.CaptureFixture[st
     assert main(["track", "--duration", "1e6"]) == 2
     assert time.perf_counter() - start < 10.0
     assert "limit steps" in capsys.readouterr().err
+
+
+def test_batches_records_and_fuzzy_broadcasts_are_refused_before_allocating() -> None:
+    robot = load_robot()
+    ctrl, fis = FuzzyComputedTorque(robot), thesis_fis()
+    cases: list[tuple[str, Callable[[], object]]] = [
+        ("batch_robots", lambda: simulate_batch(robot, ctrl, ThesisTrajectory(), 0.01, batch=10**9)),
+        # 10 000 robots × 10 001 samples × 3 joints × 4 records: 9.6 GB
+        ("record_values", lambda: simulate_batch(robot, ctrl, ThesisTrajectory(), 10.0, batch=10**4)),
+        ("fis_points", lambda: fis.evaluate(np.zeros((10**5, 1)), np.zeros((1, 10**5)))),  # 80 GB
+        ("fis_points", lambda: fis.rule_firing(np.zeros((3 * 10**4, 1)), np.zeros((1, 3 * 10**4)))),
+        ("fis_points", lambda: fis.control_surface(10**6)),
+        ("urdf_joints", lambda: FuzzyGains.from_bandwidth(joints=10**12)),
+    ]
+    for name, call in cases:
+        start = time.perf_counter()
+        with pytest.raises(LimitExceededError, match=f"limit {name}"):
+            call()
+        assert time.perf_counter() - start < 5.0, name
+    metrics_only = simulate_batch(robot, ctrl, ThesisTrajectory(), 0.01, batch=10**4, record="metrics")
+    assert metrics_only.metrics.max_abs_position_error.shape == (10**4, 3)  # the same batch, unrecorded
 
 
 def test_three_thousand_value_axes_refused_fast(tmp_path: Path) -> None:

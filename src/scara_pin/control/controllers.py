@@ -28,6 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core.arrays import BatchRows, as_joint_array
 from ..core.exceptions import ParameterError, StateError
+from ..core.limits import check_limit
 from ..fuzzy.tsk import TSKFis, thesis_fis
 from ..model.arm import Arm
 from ..thesis import closed_form
@@ -208,8 +209,9 @@ class FuzzyGains:
         if joints is not None and error_range is THESIS_ERROR_RANGE:  # the default, for n joints
             error_range = ARM_ERROR_RANGE
         n = 3 if joints is None else joints
-        if not (isinstance(n, int) and n >= 1):
+        if isinstance(n, bool) or not (isinstance(n, int) and n >= 1):
             raise ParameterError(f"joints must be a positive integer, got {joints!r}")
+        check_limit("urdf_joints", n, f"gains for {n} joints")
         try:
             w, z, er, scale = (
                 np.broadcast_to(np.asarray(x, dtype=np.float64), (n,))

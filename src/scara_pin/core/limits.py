@@ -88,6 +88,24 @@ LIMITS: dict[str, Limit] = {
             "steps",
             "integration steps of one run, duration / dt (about 200 MB of records)",
         ),
+        Limit(
+            "batch_robots",
+            1_000_000,
+            "robots",
+            "robots of one simulate_batch (a sweep runs its rows in chunks of at most chunk_rows)",
+        ),
+        Limit(
+            "record_values",
+            100_000_000,
+            "values",
+            "recorded q, q̇, τ, u of a batch: robots × kept samples × joints × 4 (800 MB)",
+        ),
+        Limit(
+            "fis_points",
+            10_000_000,
+            "points",
+            "input points of one fuzzy evaluation, after broadcasting (1000 robots × 7 joints: 7000)",
+        ),
         Limit("keyframes", 100_000, "keyframes", "animation keyframes of an HTML export, duration × fps"),
         Limit(
             "mesh_bytes",

@@ -49,6 +49,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core.exceptions import ParameterError, StateError
+from ..core.limits import check_limit
 from .fuzzy_sets import (
     Bell,
     FuzzyInput,
@@ -405,6 +406,7 @@ class TSKFis:
         consequents (MATLAB ruleview; thesis Fig. 3.16). Rule weights are included.
         """
         a1, a2, shape = _as_inputs(x1, x2)
+        check_limit("fis_points", math.prod(shape) * self.rules.size, f"rule firings of {shape} points")
         w = self._weights(self._locked(a1, a2, shape))
         w /= w.sum(axis=0)
         return np.moveaxis(w, 0, -1).reshape(*shape, *self.rules.shape)
@@ -416,6 +418,7 @@ class TSKFis:
         """
         if not (isinstance(n, int) and n >= 2):
             raise ParameterError(f"control_surface needs an integer n >= 2, got {n!r}")
+        check_limit("fis_points", n * n, f"a control surface of {n} × {n} points")
         X1, X2 = np.meshgrid(*(np.linspace(*v.universe, n) for v in self.inputs), indexing="ij")
         return X1, X2, self.evaluate(X1, X2)
 
@@ -507,6 +510,7 @@ def _as_inputs(x1: ArrayLike, x2: ArrayLike) -> tuple[FloatArray, FloatArray, tu
         shape = a1.shape if a1.shape == a2.shape else np.broadcast_shapes(a1.shape, a2.shape)
     except (TypeError, ValueError) as exc:
         raise StateError(f"x1, x2 must be real arrays of broadcastable shapes: {exc}") from exc
+    check_limit("fis_points", math.prod(shape), f"a fuzzy evaluation of inputs {a1.shape} and {a2.shape}")
     return a1, a2, shape
 
 

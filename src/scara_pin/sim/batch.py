@@ -23,6 +23,7 @@ from threadpoolctl import threadpool_limits
 from ..control.controllers import Controller
 from ..core.arrays import as_joint_array
 from ..core.exceptions import ParameterError
+from ..core.limits import check_count
 from ..model.arm import Arm
 from .metrics import STEADY_FROM, BatchMetrics
 from .plant import Plant
@@ -252,6 +253,8 @@ def simulate_batch(
         contacts per joint are counted in ``metadata["engine"]["end_stop_contacts"]``. Off,
         joints move through their limits (the thesis has no stops).
     """
+    if batch is not None:
+        check_count("batch", batch, limit="batch_robots")
     if isinstance(plants, Arm):
         group = [plants] * (batch if batch is not None else 1)
     else:

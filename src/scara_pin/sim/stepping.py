@@ -46,7 +46,7 @@ from numpy.typing import NDArray
 from ..control.controllers import Controller
 from ..core.arrays import TILE_MIN, tile_rows
 from ..core.exceptions import ParameterError, SimulationDivergedError
-from ..core.limits import check_steps
+from ..core.limits import check_limit, check_steps
 from .metrics import MetricAccumulator
 from .plant import Plant, Rows
 from .trajectory import Trajectory, desired_motion
@@ -460,6 +460,12 @@ def run_loop(
     squares = np.empty_like(q0)
 
     kept = np.arange(0, K + 1, stride) if stride else np.arange(0)
+    check_limit(
+        "record_values",
+        4 * B * kept.size * n,
+        f"recording q, q̇, τ, u of {B} robots × {kept.size} samples × {n} joints "
+        "(record='metrics' keeps none, record='decimated' fewer)",
+    )
     rec = {k: np.empty((B, kept.size, n)) for k in ("q", "v", "tau", "u")} if stride else {}
     L = min(K + 1, max(_BLOCK_MIN, min(_BLOCK_MAX, _BLOCK_VALUES // (B * n))))
     buf_q, buf_v, buf_tau, err_q, err_v = (np.empty((L, B, n)) for _ in range(5))  # reused, never reallocated
