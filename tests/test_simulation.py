@@ -1,6 +1,8 @@
 from __future__ import annotations
 
 import json
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -9,7 +11,7 @@ import numpy as np
 import pytest
 from numpy.typing import ArrayLike, NDArray
 
-from scara_pin import ParameterError, Robot, ScaraParameters, load_robot
+from scara_pin import ParameterError, Robot, ScaraParameters, load_arm, load_robot
 from scara_pin.control.controllers import PID, FuzzyComputedTorque, FuzzyGains
 from scara_pin.control.factory import make_controller
 from scara_pin.core.exceptions import SimulationDivergedError
@@ -140,9 +142,40 @@ def test_a_trajectory_for_another_arm_or_with_nan_is_refused(robot: Robot) -> No
         with pytest.raises(ParameterError, match=r"'gap' gives non-finite desired velocities at t = 0\.2 s"):
             run(_Gap())
         with pytest.raises(ParameterError, match="returned 2 arrays; a trajectory returns three"):
-            run(lambda t: ThesisTrajectory()(t)[:2])
+            run(_Plain(lambda t: ThesisTrajectory()(t)[:2]))
         with pytest.raises(ParameterError, match="must return arrays of numbers"):
-            run(lambda t: ("q", "v", "a"))
+            run(_Plain(lambda t: ("q", "v", "a")))
+
+
+class _Plain(Trajectory):
+    """A trajectory class that is no dataclass (the natural way to extend the abstract class)."""
+
+    name = "plain"
+
+    def __init__(self, motion: Callable[[NDArray[np.float64]], Any]) -> None:
+        self.motion = motion
+
+    def __call__(self, t: ArrayLike) -> Any:
+        return self.motion(np.asarray(t))
+
+
+def test_what_would_fail_during_or_after_a_run_is_refused_before_it(robot: Robot) -> None:
+    ur5 = load_arm("ur5")
+    ctrl = FuzzyComputedTorque(robot)
+    plain = simulate(robot, ctrl, _Plain(ThesisTrajectory()), 0.05)  # no dataclass: its kind only
+    assert plain.metadata["trajectory"] == {"kind": "_Plain"}
+    cases: list[tuple[Callable[[], object], str]] = [
+        (lambda: simulate(robot, FuzzyComputedTorque(ur5), ThesisTrajectory(), 0.05), "takes 6 joints but"),
+        (lambda: simulate_batch([robot, ur5], ctrl, ThesisTrajectory(), 0.05), "must have the same joints"),
+        (lambda: simulate(robot, None, ThesisTrajectory(), 0.05), "must be a Controller"),  # type: ignore[arg-type]
+        (lambda: simulate(robot, ctrl, None, 0.05), "must be a Trajectory"),  # type: ignore[arg-type]
+        (lambda: simulate("robot", ctrl, ThesisTrajectory(), 0.05), "a plant must be an arm"),  # type: ignore[arg-type]
+        (lambda: simulate(robot, ctrl, ThesisTrajectory(), 0.05, steady_from=math.nan), "steady_from"),
+        (lambda: simulate_reference(robot, ctrl, ThesisTrajectory(), 0.05, steady_from=-1.0), "steady_from"),
+    ]
+    for call, message in cases:
+        with pytest.raises(ParameterError, match=message):
+            call()
 
 
 def test_saved_run_reloads_bit_identical(thesis_result: SimulationResult, tmp_path: Path) -> None:

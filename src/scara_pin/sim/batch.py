@@ -11,6 +11,8 @@ independent of the number of steps. :func:`~scara_pin.sim.simulation.simulate` i
 from __future__ import annotations
 
 import contextlib
+import json
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib.metadata import version
@@ -186,6 +188,61 @@ def run_metadata(
     ]
 
 
+def check_run(
+    plants: Sequence[Arm], controller: Controller, trajectory: Trajectory, steady_from: float
+) -> int:
+    """Refuse, before a run, inputs that would fail in it or after it; return the joints n.
+
+    Raises
+    ------
+    ParameterError
+        A plant that is not an :class:`~scara_pin.model.arm.Arm`, plants of different joints, a
+        controller that is not a :class:`Controller` or takes another number of joints, a
+        trajectory that is not a :class:`Trajectory`, a ``steady_from`` that is not a finite
+        time >= 0, or a controller or trajectory whose ``describe()`` (the result's metadata)
+        is not finite JSON.
+    """
+    if not all(isinstance(r, Arm) for r in plants):
+        bad = next(r for r in plants if not isinstance(r, Arm))
+        raise ParameterError(
+            f"a plant must be an arm (load_robot(), load_arm(...)), got {type(bad).__name__}"
+        )
+    names = plants[0].joint_names
+    for r in plants:
+        if r.joint_names != names:
+            raise ParameterError(
+                f"the plants of a batch must have the same joints: {list(names)} and {list(r.joint_names)}"
+            )
+    n = len(names)
+    if not isinstance(controller, Controller):
+        raise ParameterError(
+            "controller must be a Controller (e.g. make_controller('fuzzy-ct', plant)), "
+            f"got {type(controller).__name__}"
+        )
+    if controller.joints != n:
+        raise ParameterError(
+            f"the controller takes {controller.joints} joints but the plant has {n}: build it for this arm, "
+            "e.g. make_controller('fuzzy-ct', plant) (a Controller subclass sets its `joints` attribute)"
+        )
+    if not isinstance(trajectory, Trajectory):
+        raise ParameterError(
+            f"trajectory must be a Trajectory (e.g. ThesisTrajectory(), JointSinusoid.around(...)), "
+            f"got {type(trajectory).__name__}"
+        )
+    if isinstance(steady_from, bool) or not (
+        isinstance(steady_from, int | float) and math.isfinite(steady_from) and steady_from >= 0.0
+    ):
+        raise ParameterError(f"steady_from must be a finite time >= 0 s, got {steady_from!r}")
+    for what, described in (("controller", controller.describe), ("trajectory", trajectory.describe)):
+        try:
+            json.dumps(described(), allow_nan=False)
+        except (TypeError, ValueError) as e:
+            raise ParameterError(
+                f"the {what}'s describe() must give finite JSON (it becomes the result's metadata): {e}"
+            ) from e
+    return n
+
+
 def check_integrator(integrator: str) -> Integrator:
     """Return ``integrator`` if it names a scheme of :mod:`scara_pin.sim.stepping`."""
     if integrator not in INTEGRATORS:
@@ -264,6 +321,7 @@ def simulate_batch(
     B = len(group)
     if B < 1:
         raise ParameterError("simulate_batch needs at least one robot")
+    n = check_run(group, controller, trajectory, steady_from)
     if record not in ("full", "decimated", "metrics"):
         raise ParameterError(f"record must be 'full', 'decimated' or 'metrics', got {record!r}")
     if on_divergence not in ("raise", "mark"):
@@ -272,7 +330,7 @@ def simulate_batch(
         raise ParameterError(f"decimate must be an integer >= 1, got {decimate!r}")
     check_integrator(integrator)
     stride = {"full": 1, "decimated": int(decimate), "metrics": 0}[record]
-    start = desired_motion(trajectory, np.zeros(1), int(group[0].model.nv))[0][0]
+    start = desired_motion(trajectory, np.zeros(1), n)[0][0]
     q_init, v_init = initial_state(q0, v0, B, start)
     noise = noise_levels(noise_std, q_init.shape[1])
     # A batch's cores belong to Pinocchio's OpenMP threads: a BLAS library on threads of its own

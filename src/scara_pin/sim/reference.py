@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..control.controllers import Controller
 from ..core.exceptions import MissingDependencyError, ParameterError
 from ..thesis.robot import Robot
-from .batch import initial_state, run_metadata
+from .batch import check_run, initial_state, run_metadata
 from .metrics import STEADY_FROM, MetricAccumulator, TrackingMetrics
 from .plant import Plant
 from .result import SimulationResult
@@ -73,13 +73,13 @@ def simulate_reference(
         from scipy.integrate import solve_ivp  # type: ignore[import-untyped]
     except ImportError as e:
         raise MissingDependencyError("simulate_reference needs SciPy: pip install 'scara-pin[tune]'") from e
+    n = check_run([robot], controller, trajectory, steady_from)
     T = controller.period
     K, _ = control_samples(duration, T, T)
     t = np.arange(K + 1, dtype=np.float64) * T
-    q_d, v_d, a_d = desired_motion(trajectory, t, int(robot.model.nv))
+    q_d, v_d, a_d = desired_motion(trajectory, t, n)
     plant = Plant([robot])
     q, v = initial_state(q0, v0, 1, q_d[0])
-    n = q.shape[1]
     stuck, d = plant.friction_modes(v)
     limit = plant.effort_limit[0]
     lower, upper = plant.position_lower[0], plant.position_upper[0]

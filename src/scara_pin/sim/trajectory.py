@@ -22,7 +22,7 @@ time derivatives.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, is_dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -70,8 +70,13 @@ class Trajectory(ABC):
         """Desired positions, velocities and accelerations at times ``t`` [s]."""
 
     def describe(self) -> dict[str, Any]:
-        """JSON-ready description (kind and parameters) for result metadata."""
-        return {"kind": type(self).__name__, **asdict(self)}  # type: ignore[call-overload]
+        """JSON-ready description (kind and parameters) for result metadata.
+
+        The kind, and for a dataclass its fields; a subclass that is no dataclass gives its
+        kind only (override this to record its parameters).
+        """
+        fields: dict[str, Any] = asdict(self) if is_dataclass(self) else {}
+        return {"kind": type(self).__name__, **fields}
 
 
 def desired_motion(trajectory: Trajectory, t: Array, joints: int) -> tuple[Array, Array, Array]:
