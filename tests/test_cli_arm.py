@@ -90,7 +90,7 @@ def test_play_a_saved_arm_result_as_html(tmp_path: Path, capsys: pytest.CaptureF
     same.parent.mkdir()
     export_html(SimulationResult.load(saved), same, robot=load_arm("ur5"), frame="tool0")
     cli, api = page.stat().st_size, same.stat().st_size  # equal but for meshcat's random object ids
-    assert abs(cli - api) <= 1e-4 * api and cli > 5_000_000  # the UR5's meshes are embedded
+    assert abs(cli - api) <= 1e-4 * api and cli > 3_000_000  # the UR5 meshes are embedded (deflated: 3.6 MB)
     # without --robot, the arm its metadata names is drawn
     auto = tmp_path / "auto.html"
     assert main(["play", str(saved), "--frame", "tool0", "--html", str(auto)]) == 0

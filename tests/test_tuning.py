@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import math
 import multiprocessing
 import os
 from collections.abc import Iterator
@@ -123,6 +124,12 @@ def test_cost_is_the_documented_formula() -> None:
     assert TrackingCost().combine(np.array([[1.0, 3.0]])).tolist() == [3.0]
 
 
+def test_bounds_that_exclude_the_hand_set_gains_start_inside_them() -> None:
+    _require("scipy")
+    res = tune_gains(bounds=GainBounds(omega=(30.0, 100.0)), budget=18, popsize=1, duration=0.01)
+    assert np.all((res.omega >= 30.0) & (res.omega <= 100.0))  # the hand-set ω = 25 is outside
+
+
 def test_bad_arguments_are_refused() -> None:
     _require("scipy")
     with pytest.raises(ParameterError, match="budget 50 rollouts buys less than two generations"):
@@ -133,6 +140,14 @@ def test_bad_arguments_are_refused() -> None:
         TrackingCost(aggregate="median")  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="popsize"):
         tune_gains(popsize=0)
+    for bad in ({"steady_weight": math.nan}, {"torque_weight": -1.0}, {"error_scale": (1e-3, math.inf, 0.1)}):
+        with pytest.raises(ParameterError, match="TrackingCost"):
+            TrackingCost(**bad)
+    with pytest.raises(ParameterError, match="error_scale has 2 values; the thesis arm has 3 joints"):
+        tune_gains(cost=TrackingCost(error_scale=(1e-3, 1e-3)), budget=100, popsize=1, duration=0.01)
+    for seed in (-1, "x", 1.5):
+        with pytest.raises(ParameterError, match=r"seed must be an integer in \[0, 2\*\*32\)"):
+            tune_gains(seed=seed, budget=100, popsize=1, duration=0.01)  # type: ignore[arg-type]
     with pytest.raises(ParameterError, match="duration must be a positive number"):
         tune_gains(budget=100, popsize=1, duration=0.0)
     # an error found by the rollouts, inside SciPy's optimiser, comes back as it is (not a RuntimeError)

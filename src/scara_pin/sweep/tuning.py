@@ -69,6 +69,15 @@ Array = NDArray[np.float64]
 Plants = Sequence[ScaraParameters] | Sequence[Arm]
 
 
+def _finite_number(x: object) -> bool:
+    """Return whether ``x`` is a finite real number (not a bool)."""
+    return (
+        isinstance(x, int | float | np.integer | np.floating)
+        and not isinstance(x, bool)
+        and bool(np.isfinite(x))
+    )
+
+
 @dataclass(frozen=True)
 class TrackingCost:
     """The documented tuning cost (module docstring), per rollout; lower is better.
@@ -107,8 +116,22 @@ class TrackingCost:
     def __post_init__(self) -> None:
         if self.aggregate not in ("max", "mean"):
             raise ParameterError(f"TrackingCost.aggregate must be 'max' or 'mean', got {self.aggregate!r}")
-        if min(self.error_scale) <= 0:
-            raise ParameterError(f"TrackingCost.error_scale must be > 0 per joint, got {self.error_scale}")
+        scale = np.asarray(self.error_scale, dtype=object)
+        if scale.ndim != 1 or scale.size == 0 or not all(_finite_number(x) and x > 0 for x in scale):
+            raise ParameterError(
+                f"TrackingCost.error_scale must be numbers > 0, one per joint, got {self.error_scale!r}"
+            )
+        for name in (
+            "steady_weight",
+            "torque_weight",
+            "headroom",
+            "limit_weight",
+            "saturation_cost",
+            "divergence_cost",
+        ):
+            value = getattr(self, name)
+            if not (_finite_number(value) and value >= 0):
+                raise ParameterError(f"TrackingCost.{name} must be a finite number >= 0, got {value!r}")
 
     def __call__(self, metrics: BatchMetrics, effort_limit: ArrayLike) -> Array:
         """Return J_p of each rollout, ``(B,)``, from its metrics and effort limits ``(B, 3)``."""
@@ -204,7 +227,12 @@ def _setup(
     if not isinstance(nominal, Arm):
         variants: tuple[Any, ...] = tuple(plants or [ScaraParameters()])
         traj = make_scenario(scenario or "thesis") if not isinstance(scenario, Trajectory) else scenario
-        return _Setup(variants, traj, 3, cost or TrackingCost(), arm=False)
+        cost = cost or TrackingCost()
+        if len(cost.error_scale) != 3:
+            raise ParameterError(
+                f"TrackingCost.error_scale has {len(cost.error_scale)} values; the thesis arm has 3 joints"
+            )
+        return _Setup(variants, traj, 3, cost, arm=False)
     n = nominal.nv
     variants = tuple(plants or [nominal])
     if isinstance(scenario, Trajectory):
@@ -422,6 +450,8 @@ def tune_gains(
     for name, value in (("popsize", popsize), ("budget", budget), ("chunk_size", chunk_size)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ParameterError(f"{name} must be an integer >= 1, got {value!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
+        raise ParameterError(f"seed must be an integer in [0, 2**32), got {seed!r}")
     per_generation = popsize * 3 * n * len(variants)
     generations = budget // per_generation - 1
     if generations < 1:
@@ -464,6 +494,9 @@ def tune_gains(
         np.broadcast_to(np.asarray(hand[k], dtype=np.float64), (n,)) for k in ("omega", "zeta", "error_range")
     ]
     start = np.log(np.concatenate(defaults))  # the hand-set gains
+    # bounds that exclude them start from the nearest point strictly inside (SciPy refuses a
+    # start on the boundary after its rounding)
+    inside = box + np.array([1e-9, -1e-9]) * (box[:, 1:] - box[:, :1])
     try:
         res = optimize.differential_evolution(
             population_cost,
@@ -473,7 +506,7 @@ def tune_gains(
             tol=0.0,
             seed=seed,
             polish=False,
-            x0=np.clip(start, box[:, 0], box[:, 1]),
+            x0=np.clip(start, *inside.T),
             updating="deferred",
             vectorized=True,
         )
