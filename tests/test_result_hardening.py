@@ -10,9 +10,11 @@ import sys
 import time
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+from numpy.typing import NDArray
 
 from scara_pin.core.exceptions import LimitExceededError, OutputPathError, ResultFileError
 from scara_pin.core.limits import raised_limits
@@ -103,6 +105,45 @@ def test_bad_metadata_json(tmp_path: Path, metadata: str) -> None:
     _rezip(path, members)
     with pytest.raises(ResultFileError, match=r"metadata|not a scara_pin result"):
         SimulationResult.load(path)
+
+
+@pytest.mark.parametrize(
+    ("member", "value", "message"),
+    [
+        ("q.npy", np.full((11, 3), "abc"), "q must be an array of real numbers: its dtype is <U3"),
+        ("q.npy", np.zeros((11, 3), dtype=[("a", "f8")]), "q must be an array of real numbers"),
+        ("q.npy", np.zeros((11, 3), dtype=complex), "its dtype is complex128"),  # was cast, dropping a part
+        ("format_version.npy", np.array(np.inf), "OverflowError"),
+    ],
+)
+def test_foreign_arrays_are_a_result_file_error(
+    tmp_path: Path, member: str, value: NDArray[Any], message: str
+) -> None:
+    path = _result().save(tmp_path / "run.npz")
+    members = _members(path)
+    buf = io.BytesIO()
+    np.save(buf, value)
+    members[member] = buf.getvalue()
+    _rezip(path, members)
+    with pytest.raises(ResultFileError, match=message):
+        SimulationResult.load(path)
+
+
+def test_a_result_that_could_not_reload_is_refused_when_built() -> None:
+    good = _result()
+    arrays = {k: getattr(good, k) for k in ("t", "q", "v", "q_d", "v_d", "tau", "u")}
+    deep: object = []
+    for _ in range(5000):
+        deep = [deep]
+    cases: list[tuple[dict[str, object], str]] = [
+        ({"metadata": [1, 2]}, "metadata must be a dict, got list"),  # saved, then refused by load
+        ({"metadata": {"d": deep}}, "metadata must be JSON-serialisable"),  # was a raw RecursionError
+        ({"joint_names": ("a\x00", "b", "c")}, "must not hold NUL characters"),  # reloaded as "a"
+        ({"joint_names": "abc"}, "joint_names must be a sequence of str"),
+    ]
+    for extra, message in cases:
+        with pytest.raises(ResultFileError, match=message):
+            SimulationResult(**arrays, **extra)  # type: ignore[arg-type]
 
 
 def test_truncated_member_data(tmp_path: Path) -> None:

@@ -225,13 +225,26 @@ class SimulationResult:
 
     def __post_init__(self) -> None:
         for name in _ARRAYS:
-            arr = np.array(getattr(self, name), dtype=np.float64)
+            try:
+                raw = np.asarray(getattr(self, name))
+                if raw.dtype.kind not in "iuf":  # strings, complex, structured, objects, dates
+                    raise TypeError(f"its dtype is {raw.dtype}")
+                arr = np.array(raw, dtype=np.float64)
+            except (TypeError, ValueError) as e:
+                raise ResultFileError(f"{name} must be an array of real numbers: {e}") from e
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
-        object.__setattr__(self, "joint_names", tuple(str(n) for n in self.joint_names))
+        names: Any = self.joint_names  # users pass lists, or a str by mistake
+        if isinstance(names, str) or not all(isinstance(n, str) for n in names):
+            raise ResultFileError(f"joint_names must be a sequence of str, got {names!r}")
+        if any("\x00" in n for n in names):  # a saved name would lose its trailing NULs
+            raise ResultFileError(f"joint names must not hold NUL characters, got {names!r}")
+        object.__setattr__(self, "joint_names", tuple(str(n) for n in names))
+        if not isinstance(self.metadata, dict):
+            raise ResultFileError(f"metadata must be a dict, got {type(self.metadata).__name__}")
         try:  # store metadata in its JSON form, so that a saved result reloads equal
             meta = json.loads(json.dumps(self.metadata, allow_nan=False))
-        except (TypeError, ValueError) as e:
+        except (TypeError, ValueError, RecursionError) as e:
             raise ResultFileError(
                 f"metadata must be JSON-serialisable (finite numbers, str keys): {e}"
             ) from e
@@ -320,7 +333,7 @@ class SimulationResult:
                 raise ResultFileError(f"'{p}': its metadata is a JSON {type(meta).__name__}, not an object")
         except ResultFileError:
             raise
-        except (TypeError, ValueError, RecursionError) as e:
+        except (TypeError, ValueError, OverflowError, RecursionError) as e:
             raise ResultFileError(f"'{p}' is not a scara_pin result file ({type(e).__name__}: {e})") from e
         try:
             return cls(**arrays, joint_names=names, metadata=meta)
