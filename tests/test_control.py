@@ -163,3 +163,11 @@ def test_calling_a_controller_validates_its_inputs(robot: Robot) -> None:
         ctrl([0.0, np.nan, 0.0], z, z, z, z)
     with pytest.raises(StateError, match="same shape"):
         ctrl(np.zeros((2, 3)), z, z, z, z)
+    with pytest.raises(StateError, match="q_d has 5 rows for 4 robots"):
+        ctrl(np.zeros((4, 3)), np.zeros((4, 3)), np.zeros((5, 3)), z, z)  # was a numpy broadcast error
+    # finite inputs far outside the arm's range give an infinite effort: refused, not returned
+    for make in (lambda: ctrl, lambda: ComputedTorquePD(robot)):
+        with pytest.raises(StateError, match=r"effort is not finite at this state .* q̇ = \[1e\+200"):
+            make()(z, [1e200, 0.0, 0.0], z, z, z)
+    with pytest.raises(StateError, match=r"\(robot 1\)"):
+        ctrl(np.zeros((2, 3)), [[0.0, 0.0, 0.0], [1e200, 0.0, 0.0]], z, z, z)

@@ -79,8 +79,9 @@ class Controller(ABC):
         Raises
         ------
         StateError
-            If an input is not ``(n,)`` or ``(B, n)``, holds NaN/inf, or ``q`` and ``v`` differ
-            in shape.
+            If an input is not ``(n,)`` or ``(B, n)``, holds NaN/inf, ``q`` and ``v`` differ in
+            shape, a desired row count is neither 1 nor that of ``q``, or the result is not
+            finite (a state far outside the arm's range, e.g. q̇ = 1e200 rad/s).
         """
         n = self.joints
         qa, va = as_joint_array(q, "q", n=n, max_ndim=2), as_joint_array(v, "v", n=n, max_ndim=2)
@@ -89,7 +90,21 @@ class Controller(ABC):
         desired = [
             as_joint_array(x, w, n=n, max_ndim=2) for x, w in ((q_d, "q_d"), (v_d, "v_d"), (a_d, "a_d"))
         ]
-        return self.compute(qa, va, *desired)
+        rows = qa.shape[0] if qa.ndim == 2 else 1
+        for x, w in zip(desired, ("q_d", "v_d", "a_d"), strict=True):
+            if x.ndim == 2 and x.shape[0] not in (1, rows):
+                raise StateError(f"{w} has {x.shape[0]} rows for {rows} robots: give ({n},) or ({rows}, {n})")
+        with np.errstate(over="ignore", invalid="ignore"):  # a non-finite result is refused below
+            tau, u = self.compute(qa, va, *desired)
+        finite = np.isfinite(tau) & np.isfinite(u)
+        if not finite.all():
+            i = int(np.argwhere(~finite.reshape(-1, n))[0, 0])  # the first robot concerned
+            q_i, v_i = qa.reshape(-1, n)[i].tolist(), va.reshape(-1, n)[i].tolist()
+            raise StateError(
+                "the controller's effort is not finite at this state (|q̇| or |q| far outside the arm's "
+                f"range?): q = {q_i}, q̇ = {v_i}" + (f" (robot {i})" if qa.ndim == 2 else "")
+            )
+        return tau, u
 
     @abstractmethod
     def compute(self, q: Array, v: Array, q_d: Array, v_d: Array, a_d: Array) -> tuple[Array, Array]:
