@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -269,3 +271,43 @@ def test_the_typed_names_are_the_registry() -> None:
     assert (
         len(scara_pin.load_robot("panda").visual_model.geometryObjects) > 0
     )  # meshes found via package dirs
+
+
+_ONE_JOINT = """<?xml version="1.0"?>
+<robot name="one">
+  <link name="base"><inertial><mass value="1"/>
+    <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l1">{inertial}</link>
+  <joint name="j1" type="{kind}"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>{limit}{dynamics}
+  </joint>
+</robot>
+"""
+_INERTIAL = '<inertial><mass value="1"/><origin xyz="0.1 0 0"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'  # noqa: E501
+_LIMIT = '<limit lower="-1" upper="1" effort="10" velocity="1"/>'
+
+
+def _one_joint(tmp_path: Path, **parts: str) -> Path:
+    fields = {"inertial": _INERTIAL, "kind": "revolute", "limit": _LIMIT, "dynamics": ""} | parts
+    path = tmp_path / "one.urdf"
+    path.write_text(_ONE_JOINT.format(**fields))
+    return path
+
+
+def test_arms_that_cannot_be_simulated_are_caught_before_a_run(tmp_path: Path) -> None:
+    # a link without <inertial>: M(q) = 0, whose eigenvalue ratio was NaN and passed (max() drops NaN)
+    report = check_model(_one_joint(tmp_path, inertial=""))
+    assert not report.passed and "mass_matrix_min_eigenvalue" in report.failures
+    assert check_model(_one_joint(tmp_path)).passed
+    # limits of ±1e308: sampled as if unbounded (numpy's uniform overflowed)
+    assert check_model(
+        _one_joint(tmp_path, limit=_LIMIT.replace('"-1"', '"-1e308"').replace('"1"', '"1e308"', 1))
+    ).passed
+    # no <limit> on a continuous joint: effort and speed limits 0, refused with the fix (it "diverged")
+    arm = load_arm(_one_joint(tmp_path, kind="continuous", limit=""))
+    with pytest.raises(ParameterError, match=r"joint 'j1' has the effort limit 0 .* set them in the URDF"):
+        simulate(arm, make_controller("fuzzy-ct", arm), JointSinusoid.around(arm.params.home, 0.1, 1.0), 0.05)
+    # negative damping feeds energy into the arm: refused at load
+    with pytest.raises(
+        ParameterError, match=r"viscous friction .* of joint 'j1' must be a finite number >= 0"
+    ):
+        load_arm(_one_joint(tmp_path, dynamics='<dynamics damping="-3"/>'))

@@ -216,6 +216,14 @@ class Arm:
         self._pool: Any = None
         self._choice: ThreadChoice | None = None
         viscous, coulomb = (np.array(x, dtype=np.float64) for x in friction)
+        for what, values in (("viscous friction (URDF damping)", viscous), ("dry friction", coulomb)):
+            bad = ~(np.isfinite(values) & (values >= 0.0)) if values.shape == (model.nv,) else None
+            if bad is None or bad.any():
+                j = 0 if bad is None else int(np.argmax(bad))
+                raise ParameterError(
+                    f"the {what} of joint {self.joint_names[j]!r} must be a finite number >= 0, got "
+                    f"{values.tolist()}: friction that feeds energy into the arm is not physical"
+                )
         viscous.setflags(write=False)
         coulomb.setflags(write=False)
         self._viscous, self._coulomb = viscous, coulomb

@@ -14,6 +14,7 @@ Each check compares two routes that do not share code:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from os import PathLike
 from pathlib import Path
@@ -179,6 +180,13 @@ def check_model(urdf_path: str | PathLike[str], *, samples: int = 50, seed: int 
     rng = np.random.default_rng(seed)
     errors = dict.fromkeys(TOLERANCES, 0.0)
     errors["mass_matrix_min_eigenvalue"] = np.inf
+
+    def worse(name: str, value: float, *, lower: bool = False) -> None:
+        """Keep the worst value of check ``name``; NaN is the worst of all (Python's max drops it)."""
+        old = errors[name]
+        if not math.isnan(old) and (math.isnan(value) or (value < old if lower else value > old)):
+            errors[name] = value
+
     for _ in range(samples):
         angles = np.empty(len(actuated))
         for k, j in enumerate(actuated):
@@ -189,6 +197,7 @@ def check_model(urdf_path: str | PathLike[str], *, samples: int = 50, seed: int 
                 and lim.lower is not None
                 and lim.upper is not None
                 and lim.lower < lim.upper
+                and math.isfinite(lim.upper - lim.lower)  # limits of ±1e308: as if there were none
             ):
                 angles[k] = rng.uniform(lim.lower, lim.upper)
             else:
@@ -207,23 +216,16 @@ def check_model(urdf_path: str | PathLike[str], *, samples: int = 50, seed: int 
         b = pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv)).copy()
         M = np.column_stack([pin.rnea(model, data, q, np.zeros(model.nv), e) - b for e in np.eye(model.nv)])
         scale = max(1.0, float(np.abs(M).max()))
-        errors["mass_matrix_crba_vs_rnea"] = max(
-            errors["mass_matrix_crba_vs_rnea"], float(np.abs(np.triu(M) - M_crba).max()) / scale
-        )
-        errors["mass_matrix_asymmetry"] = max(
-            errors["mass_matrix_asymmetry"], float(np.abs(M - M.T).max()) / scale
-        )
-        eig = np.linalg.eigvalsh(0.5 * (M + M.T))
-        errors["mass_matrix_min_eigenvalue"] = min(
-            errors["mass_matrix_min_eigenvalue"], float(eig[0] / eig[-1])
-        )
+        worse("mass_matrix_crba_vs_rnea", float(np.abs(np.triu(M) - M_crba).max()) / scale)
+        worse("mass_matrix_asymmetry", float(np.abs(M - M.T).max()) / scale)
+        eig = np.linalg.eigvalsh(0.5 * (M + M.T)) if np.isfinite(M).all() else np.full(model.nv, np.nan)
+        # a massless chain (M = 0: a link without <inertial>) has no positive eigenvalue: ratio 0
+        ratio = float(eig[0] / eig[-1]) if eig[-1] > 0.0 else (0.0 if eig[-1] == 0.0 else math.nan)
+        worse("mass_matrix_min_eigenvalue", ratio, lower=True)
 
         tau = pin.rnea(model, data, q, v, a).copy()
         a_back = pin.aba(model, data, q, v, tau)
-        errors["aba_rnea_identity"] = max(
-            errors["aba_rnea_identity"],
-            float(np.abs(a_back - a).max()) / (1.0 + float(np.abs(a).max())),
-        )
+        worse("aba_rnea_identity", float(np.abs(a_back - a).max()) / (1.0 + float(np.abs(a).max())))
 
         h = 1e-5
 
@@ -236,7 +238,7 @@ def check_model(urdf_path: str | PathLike[str], *, samples: int = 50, seed: int 
         e_minus = energy(pin.integrate(model, q, -h * v), v - h * a)
         power = float(v @ tau)
         err = abs((e_plus - e_minus) / (2 * h) - power) / (1.0 + abs(power) + abs(energy(q, v)))
-        errors["energy_balance"] = max(errors["energy_balance"], err)
+        worse("energy_balance", err)
 
         ydf.update_cfg(angles)
         pin.framesForwardKinematics(model, data, q)
@@ -245,8 +247,5 @@ def check_model(urdf_path: str | PathLike[str], *, samples: int = 50, seed: int 
                 continue
             T = np.asarray(ydf.get_transform(link, ydf.base_link))
             ref = data.oMf[model.getFrameId(link, pin.FrameType.BODY)].homogeneous
-            errors["yourdfpy_fk"] = max(
-                errors["yourdfpy_fk"],
-                float(np.abs(T - ref).max()) / (1.0 + float(np.abs(ref[:3, 3]).max())),
-            )
+            worse("yourdfpy_fk", float(np.abs(T - ref).max()) / (1.0 + float(np.abs(ref[:3, 3]).max())))
     return ModelCheckReport(path, str(ydf.robot.name), int(model.nq), int(model.nv), samples, seed, errors)

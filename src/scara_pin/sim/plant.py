@@ -103,6 +103,19 @@ class Plant:
         self.dry = self.coulomb > 0.0
         self.effort_limit = np.stack([r.effort_limit for r in self.robots])
         self.velocity_limit = np.stack([r.velocity_limit for r in self.robots])
+        for what, attr, bound in (
+            ("effort", "effort", self.effort_limit),
+            ("speed", "velocity", self.velocity_limit),
+        ):
+            bad = ~(bound > 0.0)  # NaN too
+            if bad.any():
+                i, j = (int(x) for x in np.argwhere(bad)[0])
+                raise ParameterError(
+                    f"joint {self.robots[i].joint_names[j]!r} has the {what} limit {bound[i, j]:g} "
+                    f"(URDF <limit {attr}=...>, 0 where absent): a plant saturates efforts at the effort "
+                    "limit and detects divergence beyond the speed limit, so both must be > 0; set them "
+                    "in the URDF"
+                )
         limits = [r.position_limits for r in self.robots]
         self.position_lower = np.stack([lo for lo, _ in limits])
         self.position_upper = np.stack([hi for _, hi in limits])
