@@ -55,6 +55,36 @@ def test_bad_input_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
     assert info.value.code == 2
 
 
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [  # each was an internal error (exit 3) or ran without bound
+        (["track", "--seed", "-5", "--noise", "0.001", "--duration", "0.05"], "seed must be an integer >= 0"),
+        (["sweep", "{spec}", "--workers", "99999999999999999999"], "above the limit workers = 256"),
+        (["tune", "--duration", "0.05", "--budget", "99999999999999999999"], "above the limit sweep_rows"),
+    ],
+)
+def test_user_mistakes_are_bad_input_not_internal_errors(
+    args: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    spec = str(Path(__file__).parents[1] / "examples" / "payload_sweep.toml")
+    assert main([a.format(spec=spec) for a in args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "internal error" not in err
+
+
+def test_an_unwritable_output_fails_before_the_run_and_keeps_the_saved_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    keep = tmp_path / "keep.npz"
+    keep.write_bytes(b"precious")
+    # /proc passes the folder checks (it exists; root may write there) but takes no new file
+    for bad in (["--html", "/proc/x.html"], ["--plot", "/proc/x.png"]):
+        assert main(["track", "--duration", "0.05", "--save", str(keep), *bad]) == 2
+        err = capsys.readouterr().err
+        assert "cannot write in '/proc'" in err or "not writable" in err  # as root, or not
+        assert keep.read_bytes() == b"precious"  # the run never started: nothing was replaced
+
+
 def test_save_to_a_directory_is_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["track", "--duration", "0.01", "--save", str(tmp_path)]) == 2
     assert "is a directory" in capsys.readouterr().err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -27,6 +28,13 @@ def _output(option: str, path: str, suffixes: Sequence[str], what: str) -> None:
         raise ParameterError(f"{option} {path}: folder '{folder}' does not exist; create it first")
     if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise ParameterError(f"{option} {path}: not writable; choose another path")
+    try:  # the folder's permissions are not the whole story (/proc, a read-only mount, root): try it
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".scara-pin-probe-"):
+            pass
+    except OSError as e:
+        raise ParameterError(
+            f"{option} {path}: cannot write in '{folder}' ({e.strerror or e}); choose another path"
+        ) from e
 
 
 def _check_static_load(plant: Any, trajectory: Any, args: argparse.Namespace) -> None:

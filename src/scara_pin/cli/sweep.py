@@ -25,6 +25,7 @@ import numpy as np
 
 from ..core.exceptions import MissingDependencyError, ParameterError
 from ..core.json_output import finite_json
+from ..core.limits import check_count
 from ..core.process_guard import end_with_parent, stop_workers
 
 __all__ = ["add_commands"]
@@ -45,8 +46,8 @@ def _position_units(arm: Any) -> tuple[str, ...]:
 @contextmanager
 def _executor(scheduler: str | None, workers: int | None) -> Iterator[Executor | None]:
     """In-process (neither option), N spawned processes (--workers), or Dask (--scheduler)."""
-    if workers is not None and workers < 1:
-        raise ParameterError(f"--workers must be >= 1, got {workers}")
+    if workers is not None:
+        check_count("--workers", workers, limit="workers")
     if scheduler is None:
         if workers is None:
             yield None

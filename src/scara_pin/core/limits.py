@@ -79,9 +79,15 @@ LIMITS: dict[str, Limit] = {
             "non-fixed joints of a URDF: Pinocchio's Data takes about 64 B × nv³ (68 MB at 100)",
         ),
         Limit("spec_bytes", 2**20, "bytes", "size of a sweep spec (TOML) file"),
-        Limit("sweep_rows", 1_000_000, "rows", "rollouts of one sweep (grid size × sample size)"),
+        Limit(
+            "sweep_rows",
+            1_000_000,
+            "rows",
+            "rollouts of one sweep (grid size × sample size) or tuning budget",
+        ),
         Limit("sample_size", 1_000_000, "samples", "n of a sweep's random [sample]"),
         Limit("chunk_rows", 100_000, "rows", "chunk_size of a sweep (rows per unit of work)"),
+        Limit("workers", 256, "processes", "local worker processes of --workers N (sweep, tune)"),
         Limit(
             "steps",
             2_000_000,

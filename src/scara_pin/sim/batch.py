@@ -329,6 +329,7 @@ def simulate_batch(
     if not isinstance(decimate, int | np.integer) or int(decimate) < 1:
         raise ParameterError(f"decimate must be an integer >= 1, got {decimate!r}")
     check_integrator(integrator)
+    seed = check_count("seed", seed, minimum=0)  # numpy's SeedSequence takes integers >= 0 only
     stride = {"full": 1, "decimated": int(decimate), "metrics": 0}[record]
     start = desired_motion(trajectory, np.zeros(1), n)[0][0]
     q_init, v_init = initial_state(q0, v0, B, start)

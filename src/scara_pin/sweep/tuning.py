@@ -54,6 +54,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..control.controllers import ARM_ERROR_RANGE, Controller, FuzzyGains
 from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError
+from ..core.limits import check_limit
 from ..model.arm import Arm
 from ..sim.metrics import STEADY_FROM, BatchMetrics, TrackingMetrics
 from ..sim.stepping import control_samples
@@ -450,6 +451,7 @@ def tune_gains(
     for name, value in (("popsize", popsize), ("budget", budget), ("chunk_size", chunk_size)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise ParameterError(f"{name} must be an integer >= 1, got {value!r}")
+    check_limit("sweep_rows", budget, f"a tuning budget of {budget} rollouts")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
         raise ParameterError(f"seed must be an integer in [0, 2**32), got {seed!r}")
     per_generation = popsize * 3 * n * len(variants)
