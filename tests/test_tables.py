@@ -91,3 +91,19 @@ def test_the_tuning_table_has_a_row_per_joint_and_shows_each_joints_worst_plant(
     assert "n/a: the runs end before the steady window (t≥1s)" in text
     with pytest.raises(ParameterError, match="at least one plant"):
         tuning_table([], after, units, omega=1, zeta=1, error_range=1)
+
+
+def test_an_empty_steady_window_reads_n_a_with_its_reason_never_nan(
+    short_result: SimulationResult, robot: Robot
+) -> None:
+    m = tracking_metrics(short_result, steady_from=100.0)  # the run ends before the window
+    assert m.steady_samples == 0
+    units = joint_units(robot)
+    alone = comparison_table([m], units, published=False)
+    tables = (metric_table(m, units), comparison_table([m], units), alone)
+    for text in tables:
+        assert "nan" not in text.lower().replace("annit2fl", "")
+        assert text.count(" n/a ") >= 3 and text.splitlines()[-1].startswith("n/a: the run ends before")
+        assert "(t ≥ 100 s)" in text
+    full = tracking_metrics(short_result)
+    assert "n/a" not in metric_table(full, units)

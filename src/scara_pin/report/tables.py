@@ -12,6 +12,7 @@ assumption of this package, said so in every comparison table.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -106,6 +107,18 @@ def _name_width(m: TrackingMetrics) -> int:
     return max(8, *(len(j.name) + 2 for j in m.joints))
 
 
+def _steady(x: float, width: int) -> str:
+    """Format a steady-window error: ``n/a`` where the window holds no sample (NaN), never ``nan``."""
+    return f"{x:>{width}.3e}" if math.isfinite(x) else f"{'n/a':>{width}}"
+
+
+def _steady_note(runs: Sequence[TrackingMetrics]) -> list[str]:
+    """Return the line explaining ``n/a`` under a table that shows it, or no line."""
+    if all(math.isfinite(j.steady_max_abs_position_error) for m in runs for j in m.joints):
+        return []
+    return [f"n/a: the run ends before its steady window (t ≥ {runs[0].steady_from:g} s) holds a sample"]
+
+
 def metric_table(m: TrackingMetrics, units: Sequence[JointUnits]) -> str:
     """Per-joint table of one run, each joint's values in its own units.
 
@@ -124,11 +137,11 @@ def metric_table(m: TrackingMetrics, units: Sequence[JointUnits]) -> str:
     for j, u in zip(m.joints, units, strict=True):
         rows.append(
             f"{j.name:<{w}}{j.max_abs_position_error:>11.3e}{j.rms_position_error:>11.3e}"
-            f"{j.steady_max_abs_position_error:>14.3e}  {u.position:<5}"
+            f"{_steady(j.steady_max_abs_position_error, 14)}  {u.position:<5}"
             f"{j.max_abs_velocity_error:>11.3e}  {u.velocity:<6}"
             f"{j.max_abs_torque:>9.3g}{j.effort_limit:>8.3g}  {u.effort}"
         )
-    return "\n".join(rows)
+    return "\n".join(rows + _steady_note([m]))
 
 
 def comparison_table(
@@ -161,18 +174,18 @@ def comparison_table(
             verdict = ("  yes" if j.max_abs_position_error <= _THESIS_ERROR else "  no") if published else ""
             rows.append(
                 f"{label:<46}{j.name:<{w}}{j.max_abs_position_error:>11.3e}"
-                f"{j.steady_max_abs_position_error:>14.3e}  {u.position:<9}"
+                f"{_steady(j.steady_max_abs_position_error, 14)}  {u.position:<9}"
                 f"{j.max_abs_velocity_error:>11.3e}  {u.velocity:<9}{verdict}".rstrip()
             )
     if not published:
-        return "\n".join(rows)
+        return "\n".join(rows + _steady_note(runs))
     for name, (pos, vel) in REFERENCE_ERRORS.items():
         rows.append(
             f"{name + ' (published)':<46}{'all':<{w}}{pos:>11.3g}{'-':>14}  {'unstated':<9}"
             f"{(f'{vel:.3g}' if vel else '-'):>11}  {'unstated' if vel else '':<9}".rstrip()
         )
     rows.append(f"unit: {THESIS_UNIT_NOTE}")
-    return "\n".join(rows)
+    return "\n".join(rows + _steady_note(runs))
 
 
 def tuning_table(
@@ -206,9 +219,6 @@ def tuning_table(
     ratio = [worst(ms, lambda j: j.max_abs_torque / j.effort_limit) for ms in (before, after)]
     ss = f"t≥{before[0].steady_from:g}s"
 
-    def error(x: float) -> str:
-        return f"{x:>12.3e}" if np.isfinite(x) else f"{'n/a':>12}"
-
     rows = [
         f"{'':<{w}}{'':<6}{f'max|e| {ss} (worst plant)':^24}  {'max|τ|/limit [-]':^18}  tuned design values",
         f"{'joint':<{w}}{'unit':<6}{'hand-set':>12}{'tuned':>12}  {'hand-set':>9}{'tuned':>9}"
@@ -216,7 +226,7 @@ def tuning_table(
     ]
     for k, (j, u) in enumerate(zip(before[0].joints, units, strict=True)):
         rows.append(
-            f"{j.name:<{w}}{u.position:<6}{error(steady[0][k])}{error(steady[1][k])}"
+            f"{j.name:<{w}}{u.position:<6}{_steady(steady[0][k], 12)}{_steady(steady[1][k], 12)}"
             f"  {ratio[0][k]:>9.3f}{ratio[1][k]:>9.3f}"
             f"  {np.ravel(omega)[k]:>9.2f}{np.ravel(zeta)[k]:>8.3f}{np.ravel(error_range)[k]:>13.4g}"
         )
