@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from scara_pin import load_robot
+from scara_pin import URDF_PATH, load_robot
 from scara_pin.cli.main import main
 from scara_pin.control.controllers import FuzzyComputedTorque, FuzzyGains
 from scara_pin.core.exceptions import LimitExceededError, ParameterError, SweepSpecError
@@ -23,6 +23,7 @@ from scara_pin.core.limits import (
     set_limit,
 )
 from scara_pin.fuzzy.tsk import thesis_fis
+from scara_pin.model.model_checks import check_model
 from scara_pin.sim.batch import simulate_batch
 from scara_pin.sim.simulation import simulate
 from scara_pin.sim.trajectory import ThesisTrajectory
@@ -110,6 +111,16 @@ def test_three_thousand_value_axes_refused_fast(tmp_path: Path) -> None:
     assert time.perf_counter() - start < 2.0
     assert info.value.value == 1e9
     assert isinstance(info.value, LimitExceededError)
+
+
+def test_checks_of_a_model_are_bounded_in_states(capsys: pytest.CaptureFixture[str]) -> None:
+    start = time.perf_counter()
+    with pytest.raises(LimitExceededError, match="limit check_states"):
+        check_model(URDF_PATH, samples=10**6)  # at the old bound (sample_size): hours and gigabytes
+    assert main(["validate", "--samples", "1000000"]) == 2
+    assert main(["robots", "--samples", "1000000"]) == 2
+    assert time.perf_counter() - start < 10.0
+    assert capsys.readouterr().err.count("limit check_states") == 2
 
 
 def test_sample_and_chunk_limits(tmp_path: Path) -> None:

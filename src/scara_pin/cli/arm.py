@@ -82,7 +82,7 @@ def _robots(args: argparse.Namespace) -> int:
     from ..core.limits import check_count
     from ..model.arms import ROBOTS, robot_status
 
-    samples = check_count("--samples", args.samples, limit="sample_size")
+    samples = check_count("--samples", args.samples, limit="check_states")
     rows = {name: robot_status(name, samples) for name in ROBOTS}
     if args.json:
         print(

@@ -86,6 +86,12 @@ LIMITS: dict[str, Limit] = {
             "rollouts of one sweep (grid size × sample size) or tuning budget",
         ),
         Limit("sample_size", 1_000_000, "samples", "n of a sweep's random [sample]"),
+        Limit(
+            "check_states",
+            100_000,
+            "states",
+            "random states of check_model, validate and robots --samples (100 000: about 40 s)",
+        ),
         Limit("chunk_rows", 100_000, "rows", "chunk_size of a sweep (rows per unit of work)"),
         Limit("workers", 256, "processes", "local worker processes of --workers N (sweep, tune)"),
         Limit(

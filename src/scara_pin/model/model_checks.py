@@ -155,13 +155,15 @@ def check_model(urdf_path: str | PathLike[str], *, samples: int = 50, seed: int 
         physical (:func:`scara_pin.model.urdf_io.check_parsers_agree`).
     ParameterError
         If ``samples`` or ``seed`` is not a non-negative integer (``samples`` >= 1).
+    LimitExceededError
+        If ``samples`` exceeds the limit ``check_states``.
     ModelStructureError
         A joint type the checks do not handle (floating, planar). Mimic joints follow their
         master in the forward-kinematics check and are free joints in Pinocchio's dynamics.
     """
     if not isinstance(urdf_path, (str, PathLike)):
         raise URDFNotFoundError(f"urdf_path must be a str or path-like, got {type(urdf_path).__name__}")
-    samples = check_count("samples", samples, limit="sample_size")
+    samples = check_count("samples", samples, limit="check_states")
     seed = check_count("seed", seed, minimum=0)
     path = Path(urdf_path)
     text = read_urdf(path)

@@ -281,7 +281,7 @@ def cross_check(
     """
     if params is not None and urdf is not None:
         raise ParameterError("cross_check takes params or urdf, not both: drop one of them")
-    samples = check_count("samples", samples, limit="sample_size")
+    samples = check_count("samples", samples, limit="check_states")
     seed = check_count("seed", seed, minimum=0)
     if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not tolerance > 0:
         raise ParameterError(f"tolerance must be a number > 0, got {tolerance!r}")
