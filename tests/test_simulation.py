@@ -12,7 +12,7 @@ import pytest
 from numpy.typing import ArrayLike, NDArray
 
 from scara_pin import ParameterError, Robot, ScaraParameters, load_arm, load_robot
-from scara_pin.control.controllers import PID, FuzzyComputedTorque, FuzzyGains
+from scara_pin.control.controllers import PID, Controller, FuzzyComputedTorque, FuzzyGains
 from scara_pin.control.factory import make_controller
 from scara_pin.core.exceptions import SimulationDivergedError
 from scara_pin.report.plotting import plot_tracking
@@ -176,6 +176,23 @@ def test_what_would_fail_during_or_after_a_run_is_refused_before_it(robot: Robot
     for call, message in cases:
         with pytest.raises(ParameterError, match=message):
             call()
+
+
+class _NaNEffort(Controller):
+    """A controller whose effort is NaN (e.g. its inputs far outside the arm's range)."""
+
+    def compute(self, q: Any, v: Any, q_d: Any, v_d: Any, a_d: Any) -> tuple[Any, Any]:
+        return np.full_like(q, np.nan), np.zeros_like(q)
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": "nan"}
+
+
+def test_a_non_finite_effort_diverges_and_says_so(robot: Robot) -> None:
+    # at rest every joint is stuck: a NaN holding force used to keep the arm stuck for ever, and
+    # the run ended with "invalid simulation result" instead
+    with pytest.raises(SimulationDivergedError, match=r"t = 0.001 s.*commanded the non-finite effort \[nan"):
+        simulate(robot, _NaNEffort(), ThesisTrajectory(), 0.1)
 
 
 def test_saved_run_reloads_bit_identical(thesis_result: SimulationResult, tmp_path: Path) -> None:

@@ -292,7 +292,7 @@ class Plant:
             excess = np.where(stuck, np.abs(hold) - coulomb, 0.0)
             if at_stop is not None:
                 excess[at_stop * hold > 0.0] = -np.inf  # pushed into its stop
-            over = excess > 0.0
+            over = ~(excess <= 0.0)  # NaN (a non-finite effort) too: the run then diverges, not holds
             if not over.any():
                 return a, tau_dry
             for k in np.flatnonzero(over.any(axis=1)).tolist():

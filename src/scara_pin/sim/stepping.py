@@ -551,10 +551,16 @@ def run_loop(
                 i = int(np.argmax(bad))
                 if on_divergence == "raise":
                     who = "the robot" if single else f"robot {i} of the batch"
+                    cause = (
+                        ""
+                        if np.isfinite(tau[i]).all()
+                        else f"; the controller commanded the non-finite effort {tau[i].tolist()} (inputs, "
+                        "e.g. sensor noise, far outside the arm's range?)"
+                    )
                     raise SimulationDivergedError(
                         f"{who} diverged at t = {t[k + 1]:.4g} s: q = {q[i].tolist()}, q̇ = {v[i].tolist()} "
-                        f"(speed limit × {RUNAWAY_SPEED_FACTOR:g} = {vmax[i].tolist()}); check that the "
-                        "load is within the effort limits and the controller's model, or lower the gains"
+                        f"(speed limit × {RUNAWAY_SPEED_FACTOR:g} = {vmax[i].tolist()}){cause}; check that "
+                        "the load is within the effort limits and the controller's model, or lower the gains"
                         + ("" if single else "; pass on_divergence='mark' to keep the others")
                     )
                 alive &= ~bad
