@@ -193,7 +193,7 @@ def test_every_controller_runs_an_n_joint_arm(panda: Arm) -> None:
         FuzzyComputedTorque(panda, FuzzyGains.from_bandwidth())
     with pytest.raises(ParameterError, match="closed-form"):
         ComputedTorquePD(panda, batch_dynamics="closed-form")
-    with pytest.raises(ParameterError, match=r"kp must be finite with shape \(7,\)"):
+    with pytest.raises(ParameterError, match=r"kp must have shape \(7,\)"):
         PID(kp=(1.0, 1.0, 1.0), ki=0.0, kd=0.0, gravity_nominal=panda)
     assert FuzzyPD(gravity_nominal=panda).gains.joints == 7
 

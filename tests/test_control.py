@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
@@ -115,18 +117,24 @@ def test_gravity_compensation_of_model_free_loops(robot: Robot) -> None:
 
 
 @pytest.mark.parametrize(
-    "make",
+    ("make", "message"),
     [
-        lambda: FuzzyGains(error=(1.0, 0.0, 1.0), rate=1.0, output=1.0),
-        lambda: FuzzyGains(error=1.0, rate=(1.0, np.nan, 1.0), output=1.0),
-        lambda: FuzzyGains(error=(1.0, 2.0), rate=(1.0, 2.0, 3.0), output=1.0),
-        lambda: PID(kp=-1.0),
-        lambda: PID(period=0.0),
+        (lambda: FuzzyGains(error=(1.0, 0.0, 1.0), rate=1.0, output=1.0), "> 0"),
+        (
+            lambda: FuzzyGains(error=1.0, rate=(1.0, np.nan, 1.0), output=1.0),
+            r"rate must be finite, got \[1.0, nan",
+        ),
+        (lambda: FuzzyGains(error=(1.0, 2.0), rate=(1.0, 2.0, 3.0), output=1.0), "one size per joint"),
+        (lambda: FuzzyGains(error="a", rate=1.0, output=1.0), "FuzzyGains.error must be numbers"),  # was raw
+        (lambda: FuzzyGains(error=1.0, rate={}, output=1.0), "FuzzyGains.rate must be numbers"),  # type: ignore[arg-type]
+        (lambda: PID(kp="x"), "kp must be numbers"),
+        (lambda: PID(kp=-1.0), ">= 0|> 0"),
+        (lambda: PID(period=0.0), "period"),
     ],
 )
-def test_bad_gains_raise(make: object) -> None:
-    with pytest.raises(ParameterError):
-        make()  # type: ignore[operator]
+def test_bad_gains_raise(make: Callable[[], object], message: str) -> None:
+    with pytest.raises(ParameterError, match=message):
+        make()
 
 
 def test_make_controller(robot: Robot) -> None:

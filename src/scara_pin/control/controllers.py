@@ -48,13 +48,20 @@ Array = NDArray[np.float64]
 
 def _gain(x: ArrayLike, name: str, *, positive: bool = True, n: int | None = None) -> Array:
     """Gains per joint: a scalar for every joint (n, default 3), ``(n,)`` or ``(B, n)``."""
-    arr = np.array(x, dtype=np.float64)
+    try:
+        if isinstance(x, str | bytes):  # np.array("1") would give a number
+            raise TypeError(f"a {type(x).__name__}")
+        arr = np.array(x, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ParameterError(f"{name} must be numbers (a scalar, (n,) or (B, n)), got {x!r}: {e}") from e
     if arr.ndim == 0:
         arr = np.full(3 if n is None else n, float(arr))
     size = arr.shape[-1] if n is None and arr.ndim else n
-    if arr.ndim not in (1, 2) or arr.shape[-1] != size or arr.shape[-1] < 1 or not np.all(np.isfinite(arr)):
+    if arr.ndim not in (1, 2) or arr.shape[-1] != size or arr.shape[-1] < 1:
         want = "n" if size is None else size
-        raise ParameterError(f"{name} must be finite with shape ({want},) or (B, {want}), got {arr.shape}")
+        raise ParameterError(f"{name} must have shape ({want},) or (B, {want}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name} must be finite, got {arr.tolist()}")
     if np.any(arr < 0) or (positive and np.any(arr == 0)):
         raise ParameterError(f"{name} must be {'> 0' if positive else '>= 0'} per joint, got {arr.tolist()}")
     arr.setflags(write=False)
