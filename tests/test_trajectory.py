@@ -1,11 +1,14 @@
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
 from scara_pin import ParameterError, StateError, WorkspaceError
 from scara_pin.sim.trajectory import (
     CircleTrajectory,
+    JointSinusoid,
     QuinticTrajectory,
     ThesisTrajectory,
     Trajectory,
@@ -86,3 +89,22 @@ def test_bad_definitions() -> None:
         scenario("figure-eight")
     with pytest.raises(StateError):
         ThesisTrajectory()(np.array([0.0, np.nan]))
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [  # each was a raw numpy / Python error, at construction or in the first call
+        (lambda: ThesisTrajectory(amplitude="abc"), "amplitude must be a sequence of numbers"),  # type: ignore[arg-type]
+        (lambda: ThesisTrajectory(amplitude=(1.0, 1.0)), "values per joint|one value per joint"),  # type: ignore[arg-type]
+        (lambda: QuinticTrajectory(move_time=np.inf), "move_time must be a finite number > 0"),
+        (lambda: QuinticTrajectory(move_time="1"), "move_time must be a finite number > 0"),  # type: ignore[arg-type]
+        (lambda: CircleTrajectory(center=(0.5, 0.0)), r"center must be \(x, y, z\)"),  # type: ignore[arg-type]
+        (lambda: CircleTrajectory(omega=np.nan), "omega must be a finite non-zero number"),
+        (lambda: JointSinusoid.around("abc"), "JointSinusoid.around needs n numbers"),
+        (lambda: JointSinusoid.around([[0.0, 0.0], [0.0, 0.0]]), "center has shape"),
+        (lambda: JointSinusoid.around([0.0], amplitude="x"), "JointSinusoid.around needs"),  # type: ignore[arg-type]
+    ],
+)
+def test_bad_trajectory_arguments_are_parameter_errors(make: Callable[[], object], message: str) -> None:
+    with pytest.raises(ParameterError, match=message):
+        make()

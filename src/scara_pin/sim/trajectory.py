@@ -21,6 +21,7 @@ time derivatives.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass, field, is_dataclass
 from typing import Any, Literal
@@ -145,6 +146,13 @@ class ThesisTrajectory(Trajectory):
     offset: Triple = (0.0, 0.0, 0.0)
     name: str = field(default="thesis", init=False)
 
+    def __post_init__(self) -> None:
+        _joint_tuples(self, "amplitude", "omega", "rate", "offset")
+        if len(self.amplitude) != 3:
+            raise ParameterError(
+                f"a ThesisTrajectory has 3 joints, got {len(self.amplitude)} values per field"
+            )
+
     def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
         """Desired positions, velocities and accelerations at times ``t`` [s]."""
         ta = _times(t)[..., None]
@@ -173,8 +181,8 @@ class QuinticTrajectory(Trajectory):
     name: str = field(default="p2p", init=False)
 
     def __post_init__(self) -> None:
-        if not self.move_time > 0.0:
-            raise ParameterError(f"move_time must be > 0 s, got {self.move_time!r}")
+        if not _positive(self.move_time):
+            raise ParameterError(f"move_time must be a finite number > 0 s, got {self.move_time!r}")
         _joint_tuples(self, "start", "goal")
 
     def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
@@ -186,6 +194,18 @@ class QuinticTrajectory(Trajectory):
         dds = 60 * tau * (1 - tau) * (1 - 2 * tau) / T**2
         q0, dq = np.asarray(self.start), np.asarray(self.goal) - np.asarray(self.start)
         return q0 + dq * s, dq * ds, dq * dds
+
+
+def _finite(x: object) -> bool:
+    """Return whether ``x`` is a finite real number (not a bool or a string)."""
+    if isinstance(x, bool) or not isinstance(x, int | float | np.integer | np.floating):
+        return False
+    return math.isfinite(float(x))
+
+
+def _positive(x: object) -> bool:
+    """Return whether ``x`` is a finite real number > 0."""
+    return _finite(x) and float(x) > 0.0  # type: ignore[arg-type]
 
 
 def _joint_tuples(traj: Trajectory, *names: str) -> None:
@@ -232,8 +252,16 @@ class JointSinusoid(Trajectory):
     @classmethod
     def around(cls, center: ArrayLike, amplitude: float = 0.2, omega: float = 1.0) -> JointSinusoid:
         """Return sinusoids of one amplitude [rad or m] and frequency [rad/s] around ``center``."""
-        c = tuple(float(x) for x in np.atleast_1d(np.asarray(center, dtype=np.float64)))
-        return cls(center=c, amplitude=(float(amplitude),) * len(c), omega=(float(omega),) * len(c))
+        try:
+            c = np.atleast_1d(np.asarray(center, dtype=np.float64))
+            if c.ndim != 1:
+                raise ValueError(f"center has shape {c.shape}")
+            A, w = float(amplitude), float(omega)
+        except (TypeError, ValueError) as e:
+            raise ParameterError(
+                f"JointSinusoid.around needs n numbers as center and numbers as amplitude and omega: {e}"
+            ) from e
+        return cls(center=tuple(c.tolist()), amplitude=(A,) * c.size, omega=(w,) * c.size)
 
     def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
         """Desired positions, velocities and accelerations at times ``t`` [s]."""
@@ -272,8 +300,13 @@ class CircleTrajectory(Trajectory):
     name: str = field(default="circle", init=False)
 
     def __post_init__(self) -> None:
-        if not self.radius > 0.0:
-            raise ParameterError(f"radius must be > 0 m, got {self.radius!r}")
+        if not _positive(self.radius):
+            raise ParameterError(f"radius must be a finite number > 0 m, got {self.radius!r}")
+        if not (_finite(self.omega) and self.omega != 0):
+            raise ParameterError(f"omega must be a finite non-zero number of rad/s, got {self.omega!r}")
+        _joint_tuples(self, "center")
+        if len(self.center) != 3:
+            raise ParameterError(f"center must be (x, y, z) in m, got {self.center!r}")
         if self.elbow not in ("positive", "negative"):
             raise ParameterError(f"elbow must be 'positive' or 'negative', got {self.elbow!r}")
         cf.inverse_kinematics(
@@ -404,9 +437,27 @@ class ArmCircle(Trajectory):
     def __post_init__(self) -> None:
         import pinocchio as pin
 
-        for what, value in (("radius", self.radius), ("duration", self.duration), ("step", self.step)):
-            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0.0):
-                raise ParameterError(f"{what} must be a positive number, got {value!r}")
+        positive = (
+            ("radius", self.radius),
+            ("duration", self.duration),
+            ("step", self.step),
+            ("gain", self.gain),
+            ("posture_gain", self.posture_gain),
+            ("damping", self.damping),  # 0 leaves J Jᵀ + λ I singular at a singularity
+        )
+        for what, value in positive:
+            if not _positive(value):
+                raise ParameterError(f"{what} must be a finite number > 0, got {value!r}")
+        if not (
+            isinstance(self.omega, int | float)
+            and not isinstance(self.omega, bool)
+            and np.isfinite(self.omega)
+        ):
+            raise ParameterError(f"omega must be a finite number of rad/s, got {self.omega!r}")
+        if self.step > self.duration:
+            raise ParameterError(f"step {self.step:g} s must not exceed duration {self.duration:g} s")
+        if not isinstance(self.frame, str):
+            raise ParameterError(f"frame must be a frame name (str), got {self.frame!r}")
         if not self.arm.model.existFrame(self.frame):
             raise ParameterError(f"the arm has no frame {self.frame!r}")
         check_steps(self.duration / self.step, f"an ArmCircle of {self.duration:g} s at step {self.step:g} s")
