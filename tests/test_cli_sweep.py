@@ -110,7 +110,7 @@ def test_workers_and_a_local_dask_cluster_give_the_same_table(tmp_path: Path, sp
             "bad.toml': grid: unknown variable 'mass' (did you mean 'mass_error'?)",
         ),
         (["sweep", "{spec}", "--out", "{tmp}/t.xlsx"], "give a .csv or .parquet file name"),
-        (["sweep", "{spec}", "--workers", "0"], "--workers must be >= 1"),
+        (["sweep", "{spec}", "--workers", "0"], "--workers must be an integer >= 1"),
         (["tune", "--budget", "10"], "buys less than two generations"),
         (["tune", "--payload", "-1"], "--payload -1: every payload must be >= 0 kg"),
         # a bad horizon used to surface inside SciPy as an internal error (exit 3)
