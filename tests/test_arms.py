@@ -311,3 +311,19 @@ def test_arms_that_cannot_be_simulated_are_caught_before_a_run(tmp_path: Path) -
         ParameterError, match=r"viscous friction .* of joint 'j1' must be a finite number >= 0"
     ):
         load_arm(_one_joint(tmp_path, dynamics='<dynamics damping="-3"/>'))
+
+
+def test_load_arm_arguments_and_inverted_limits_are_parameter_errors(tmp_path: Path) -> None:
+    path = _one_joint(tmp_path)
+    cases: list[tuple[dict[str, object], str]] = [
+        ({"home": "a"}, "home must be 1 numbers"),
+        ({"home": 0.5}, "home must be 1 numbers"),  # was len() of a float
+        ({"locked": "j1"}, "locked must map joint names to positions"),  # was {'j': '1'}
+        ({"locked": {5: 0.0}}, r"locked must map joint names \(str\)"),  # was Boost's ArgumentError
+    ]
+    for kwargs, message in cases:
+        with pytest.raises(ParameterError, match=message):
+            load_arm(path, **kwargs)  # type: ignore[arg-type]
+    inverted = _one_joint(tmp_path, limit='<limit lower="1" upper="-1" effort="10" velocity="1"/>')
+    with pytest.raises(ParameterError, match="lower limit 1 above its upper limit -1: swap them"):
+        load_arm(inverted)  # the message read "home must be 1 positions ..., got None"

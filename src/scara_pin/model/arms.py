@@ -296,7 +296,14 @@ def load_arm(
             raise URDFNotFoundError(
                 f"no robot named {name!r} and no file '{path}'; robots: {', '.join(ROBOTS)}"
             )
+    if locked is not None and not isinstance(locked, Mapping):
+        raise ParameterError(
+            f"locked must map joint names to positions, e.g. {{'finger_joint': 0.0}}, got {locked!r}"
+        )
     locked = dict(locked or {})
+    for name_l, value in locked.items():
+        if not isinstance(name_l, str) or isinstance(value, bool) or not isinstance(value, int | float):
+            raise ParameterError(f"locked must map joint names (str) to positions (numbers), got {locked!r}")
     text = read_urdf(path)
     text, continuous = _unbounded_continuous(text, str(path))
     full, ydf = checked_models(text, source=str(path))
@@ -337,7 +344,19 @@ def load_arm(
     bounded = np.isfinite(lo) & np.isfinite(hi)
     centre = np.zeros(n)
     centre[bounded] = 0.5 * (lo[bounded] + hi[bounded])
-    home_q = centre if home is None or len(home) == 0 else np.asarray(home, dtype=np.float64)
+    inverted = np.flatnonzero(lo > hi)
+    if inverted.size:
+        j = int(inverted[0])
+        raise ParameterError(
+            f"joint {names[j]!r} of '{path}' has its lower limit {lo[j]:g} above its upper limit {hi[j]:g}: "
+            "swap them in the URDF"
+        )
+    try:
+        if isinstance(home, str | bytes):
+            raise TypeError("a string")
+        home_q = centre if home is None or len(home) == 0 else np.asarray(home, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ParameterError(f"home must be {n} numbers [rad or m], got {home!r}: {e}") from e
     if home_q.shape != (n,) or not np.all((lo <= home_q) & (home_q <= hi)):
         raise ParameterError(
             f"home must be {n} positions within the joint limits, got {np.asarray(home).tolist()}"
