@@ -129,21 +129,28 @@ def test_foreign_arrays_are_a_result_file_error(
         SimulationResult.load(path)
 
 
-def test_a_result_that_could_not_reload_is_refused_when_built() -> None:
+def test_a_result_that_could_not_reload_is_refused_when_built(tmp_path: Path) -> None:
     good = _result()
     arrays = {k: getattr(good, k) for k in ("t", "q", "v", "q_d", "v_d", "tau", "u")}
-    deep: object = []
-    for _ in range(5000):
-        deep = [deep]
     cases: list[tuple[dict[str, object], str]] = [
         ({"metadata": [1, 2]}, "metadata must be a dict, got list"),  # saved, then refused by load
-        ({"metadata": {"d": deep}}, "metadata must be JSON-serialisable"),  # was a raw RecursionError
         ({"joint_names": ("a\x00", "b", "c")}, "must not hold NUL characters"),  # reloaded as "a"
         ({"joint_names": "abc"}, "joint_names must be a sequence of str"),
     ]
     for extra, message in cases:
         with pytest.raises(ResultFileError, match=message):
             SimulationResult(**arrays, **extra)  # type: ignore[arg-type]
+    deep: object = []
+    for _ in range(5000):
+        deep = [deep]
+    refused = ""
+    try:  # Python 3.10-3.12's json gives up at this depth (a RecursionError, raw before)
+        built = SimulationResult(**arrays, metadata={"d": deep})
+    except ResultFileError as e:
+        refused = str(e)
+    else:  # 3.13's goes deeper: then the result must reload equal
+        assert SimulationResult.load(built.save(tmp_path / "deep.npz")) == built
+    assert not refused or "metadata must be JSON-serialisable" in refused
 
 
 def test_truncated_member_data(tmp_path: Path) -> None:
