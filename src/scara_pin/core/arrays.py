@@ -12,7 +12,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from .exceptions import StateError
 
-__all__ = ["TILE_MIN", "BatchRows", "as_joint_array", "tile_rows"]
+__all__ = ["TILE_MIN", "BatchRows", "as_joint_array", "is_finite_number", "tile_rows"]
+
+
+def is_finite_number(x: object) -> bool:
+    """Return whether ``x`` is one finite real number: an int or float (numpy's too), not a bool or str."""
+    if isinstance(x, bool) or not isinstance(x, int | float | np.integer | np.floating):
+        return False
+    return bool(np.isfinite(x))
 
 
 def as_joint_array(

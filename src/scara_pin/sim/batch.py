@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import contextlib
 import json
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib.metadata import version
@@ -23,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from threadpoolctl import threadpool_limits
 
 from ..control.controllers import Controller
-from ..core.arrays import as_joint_array
+from ..core.arrays import as_joint_array, is_finite_number
 from ..core.exceptions import ParameterError
 from ..core.limits import check_count
 from ..model.arm import Arm
@@ -229,9 +228,7 @@ def check_run(
             f"trajectory must be a Trajectory (e.g. ThesisTrajectory(), JointSinusoid.around(...)), "
             f"got {type(trajectory).__name__}"
         )
-    if isinstance(steady_from, bool) or not (
-        isinstance(steady_from, int | float) and math.isfinite(steady_from) and steady_from >= 0.0
-    ):
+    if not (is_finite_number(steady_from) and steady_from >= 0.0):
         raise ParameterError(f"steady_from must be a finite time >= 0 s, got {steady_from!r}")
     for what, described in (("controller", controller.describe), ("trajectory", trajectory.describe)):
         try:

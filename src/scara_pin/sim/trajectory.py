@@ -21,7 +21,6 @@ time derivatives.
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass, field, is_dataclass
 from typing import Any, Literal
@@ -29,6 +28,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..core.arrays import is_finite_number
 from ..core.exceptions import ParameterError, StateError
 from ..core.limits import check_steps
 from ..model.arm import Arm
@@ -196,16 +196,9 @@ class QuinticTrajectory(Trajectory):
         return q0 + dq * s, dq * ds, dq * dds
 
 
-def _finite(x: object) -> bool:
-    """Return whether ``x`` is a finite real number (not a bool or a string)."""
-    if isinstance(x, bool) or not isinstance(x, int | float | np.integer | np.floating):
-        return False
-    return math.isfinite(float(x))
-
-
 def _positive(x: object) -> bool:
     """Return whether ``x`` is a finite real number > 0."""
-    return _finite(x) and float(x) > 0.0  # type: ignore[arg-type]
+    return is_finite_number(x) and float(x) > 0.0  # type: ignore[arg-type]
 
 
 def _joint_tuples(traj: Trajectory, *names: str) -> None:
@@ -302,7 +295,7 @@ class CircleTrajectory(Trajectory):
     def __post_init__(self) -> None:
         if not _positive(self.radius):
             raise ParameterError(f"radius must be a finite number > 0 m, got {self.radius!r}")
-        if not (_finite(self.omega) and self.omega != 0):
+        if not (is_finite_number(self.omega) and self.omega != 0):
             raise ParameterError(f"omega must be a finite non-zero number of rad/s, got {self.omega!r}")
         _joint_tuples(self, "center")
         if len(self.center) != 3:
@@ -448,11 +441,7 @@ class ArmCircle(Trajectory):
         for what, value in positive:
             if not _positive(value):
                 raise ParameterError(f"{what} must be a finite number > 0, got {value!r}")
-        if not (
-            isinstance(self.omega, int | float)
-            and not isinstance(self.omega, bool)
-            and np.isfinite(self.omega)
-        ):
+        if not is_finite_number(self.omega):
             raise ParameterError(f"omega must be a finite number of rad/s, got {self.omega!r}")
         if self.step > self.duration:
             raise ParameterError(f"step {self.step:g} s must not exceed duration {self.duration:g} s")

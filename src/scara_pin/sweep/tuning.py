@@ -53,6 +53,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..control.controllers import ARM_ERROR_RANGE, Controller, FuzzyGains
+from ..core.arrays import is_finite_number
 from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError
 from ..core.limits import check_limit
 from ..model.arm import Arm
@@ -68,15 +69,6 @@ __all__ = ["GainBounds", "GainEvaluation", "TrackingCost", "TuningResult", "eval
 
 Array = NDArray[np.float64]
 Plants = Sequence[ScaraParameters] | Sequence[Arm]
-
-
-def _finite_number(x: object) -> bool:
-    """Return whether ``x`` is a finite real number (not a bool)."""
-    return (
-        isinstance(x, int | float | np.integer | np.floating)
-        and not isinstance(x, bool)
-        and bool(np.isfinite(x))
-    )
 
 
 @dataclass(frozen=True)
@@ -118,7 +110,7 @@ class TrackingCost:
         if self.aggregate not in ("max", "mean"):
             raise ParameterError(f"TrackingCost.aggregate must be 'max' or 'mean', got {self.aggregate!r}")
         scale = np.asarray(self.error_scale, dtype=object)
-        if scale.ndim != 1 or scale.size == 0 or not all(_finite_number(x) and x > 0 for x in scale):
+        if scale.ndim != 1 or scale.size == 0 or not all(is_finite_number(x) and x > 0 for x in scale):
             raise ParameterError(
                 f"TrackingCost.error_scale must be numbers > 0, one per joint, got {self.error_scale!r}"
             )
@@ -131,7 +123,7 @@ class TrackingCost:
             "divergence_cost",
         ):
             value = getattr(self, name)
-            if not (_finite_number(value) and value >= 0):
+            if not (is_finite_number(value) and value >= 0):
                 raise ParameterError(f"TrackingCost.{name} must be a finite number >= 0, got {value!r}")
 
     def __call__(self, metrics: BatchMetrics, effort_limit: ArrayLike) -> Array:
@@ -225,27 +217,24 @@ def _setup(
     cost: TrackingCost | None,
 ) -> _Setup:
     """Resolve the plants, motion and cost of the thesis arm or of a generic ``nominal`` arm."""
-    if not isinstance(nominal, Arm):
-        variants: tuple[Any, ...] = tuple(plants or [ScaraParameters()])
-        traj = make_scenario(scenario or "thesis") if not isinstance(scenario, Trajectory) else scenario
-        cost = cost or TrackingCost()
-        if len(cost.error_scale) != 3:
-            raise ParameterError(
-                f"TrackingCost.error_scale has {len(cost.error_scale)} values; the thesis arm has 3 joints"
-            )
-        return _Setup(variants, traj, 3, cost, arm=False)
-    n = nominal.nv
-    variants = tuple(plants or [nominal])
-    if isinstance(scenario, Trajectory):
-        traj = scenario
+    variants: tuple[Any, ...]
+    if isinstance(nominal, Arm):
+        n, arm, label = nominal.nv, True, "the arm"
+        variants = tuple(plants or [nominal])
+        if isinstance(scenario, Trajectory):
+            traj = scenario
+        else:
+            traj = arm_motion(nominal, scenario or "sinusoid", duration=duration)
     else:
-        traj = arm_motion(nominal, scenario or "sinusoid", duration=duration)
+        n, arm, label = 3, False, "the thesis arm"
+        variants = tuple(plants or [ScaraParameters()])
+        traj = make_scenario(scenario or "thesis") if not isinstance(scenario, Trajectory) else scenario
     cost = cost or TrackingCost(error_scale=(1e-3,) * n)
     if len(cost.error_scale) != n:
         raise ParameterError(
-            f"TrackingCost.error_scale has {len(cost.error_scale)} values; the arm has {n} joints"
+            f"TrackingCost.error_scale has {len(cost.error_scale)} values; {label} has {n} joints"
         )
-    return _Setup(variants, traj, n, cost, arm=True)
+    return _Setup(variants, traj, n, cost, arm=arm)
 
 
 @dataclass(frozen=True)
