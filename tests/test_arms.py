@@ -100,10 +100,35 @@ def test_registry_status_and_check_model_on_every_available_arm() -> None:
     assert {"ur5", "panda", "kinova"} <= set(available)
     for name in available:
         assert check_model(example_robot_urdf(ROBOTS[name].urdf)).passed, name
-    # so100's gripper joint and link share the name "gripper": Pinocchio cannot lock it
-    assert robot_status("so100").startswith("refused: ModelStructureError")
+    assert set(available) == set(ROBOTS)  # so100 too: its link and joint "gripper" (see below)
     with pytest.raises(ParameterError, match="unknown robot"):
         robot_status("iiwa")
+
+
+def test_a_link_named_like_a_locked_joint_is_renamed_so_pinocchio_can_lock_it() -> None:
+    """SO-100's link and joint "gripper": Pinocchio's buildReducedModel cannot tell their frames
+    apart (its issue #2313); the link becomes "gripper_link", the joint keeps its name."""
+    so100 = load_arm("so100")
+    frames = {f.name: f.type for f in so100.model.frames}
+    assert frames["gripper_link"] == pin.FrameType.BODY and "gripper" in frames
+    assert so100.joint_names == ("shoulder_pan", "shoulder_lift", "elbow_flex", "wrist_flex", "wrist_roll")
+    # the jaw's inertia was merged: the same total mass as the file's links
+    text = Path(example_robot_urdf(ROBOTS["so100"].urdf)).read_text()
+    full = pin.buildModelFromXML(text)
+    assert sum(so100.params.masses) == pytest.approx(sum(Y.mass for Y in list(full.inertias)[1:]), rel=1e-12)
+    # "gripper_link" is the file's link "gripper": the same place at the same configuration
+    data, full_data = so100.model.createData(), full.createData()
+    q = np.array([0.3, 1.2, -1.0, -0.4, 0.7])
+    pin.framesForwardKinematics(so100.model, data, q)
+    pin.framesForwardKinematics(full, full_data, np.append(q, 0.0))
+    link = [i for i, f in enumerate(full.frames) if f.name == "gripper" and f.type == pin.FrameType.BODY]
+    placement = data.oMf[so100.model.getFrameId("gripper_link")]
+    np.testing.assert_allclose(placement.homogeneous, full_data.oMf[link[0]].homogeneous, atol=1e-12)
+    assert with_payload(so100, 0.2, "gripper_link").params.payload == (("gripper_link", 0.2),)
+    # what the rename works around: this Pinocchio still refuses the file as it is (when it no
+    # longer does, the rename can go)
+    with pytest.raises(ValueError, match="Several frames match"):
+        pin.buildReducedModel(full, [full.getJointId("gripper")], pin.neutral(full))
 
 
 def test_names_paths_and_the_thesis_arm() -> None:
@@ -111,6 +136,8 @@ def test_names_paths_and_the_thesis_arm() -> None:
     assert isinstance(scara_pin.load_robot(scara_pin.URDF_PATH), Robot)
     with pytest.raises(URDFNotFoundError, match="no robot named 'iiwa'"):
         load_arm("iiwa")
+    with pytest.raises(URDFNotFoundError, match="no robot named 'ur5x' .*; robots: ur3, ur5, ur10, panda"):
+        scara_pin.load_robot("ur5x")  # a misspelt name: the names it could have been
     with pytest.raises(ParameterError, match="thesis arm"):
         with_mass_scale(scara_pin.load_robot(), 1.1)
 

@@ -20,7 +20,7 @@ def test_robots_lists_every_arm_with_its_status(capsys: pytest.CaptureFixture[st
     rows = {r["name"]: r["status"] for r in json.loads(capsys.readouterr().out)["robots"]}
     assert set(rows) == set(ROBOTS)
     assert rows["panda"] == rows["ur5"] == "available"
-    assert rows["so100"].startswith("refused: ")
+    assert rows["so100"] == "available"
 
 
 def test_track_panda_meets_the_acceptance_from_the_cli(capsys: pytest.CaptureFixture[str]) -> None:

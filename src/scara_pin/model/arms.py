@@ -7,7 +7,9 @@ revolute, prismatic and continuous joints:
 - a continuous joint becomes a revolute joint without position limits (one unwrapped angle
   per joint, so that q and q̇ have the same size n; Pinocchio would give it two coordinates);
 - joints named in ``locked`` (a gripper's fingers, say) are removed at a stated position with
-  Pinocchio's ``buildReducedModel``, which merges their links' inertias into their parents';
+  Pinocchio's ``buildReducedModel``, which merges their links' inertias into their parents'
+  (a link named like a joint is then renamed ``<name>_link``: Pinocchio cannot reduce a model
+  whose frames share names, its issue #2313);
 - a mimic joint must be locked (together with its master, at positions that satisfy the mimic
   relation): otherwise it is refused (:class:`~scara_pin.core.exceptions.ModelStructureError`),
   because Pinocchio's default model would make it a free joint;
@@ -189,6 +191,35 @@ def _unbounded_continuous(text: str, source: str) -> tuple[str, tuple[str, ...]]
     return etree.tostring(root, encoding="unicode"), tuple(names)
 
 
+def _distinct_link_names(text: str, source: str) -> str:
+    """Rename each link that shares its name with a joint to ``<name>_link``.
+
+    Pinocchio's ``buildReducedModel`` looks frames up by name alone and fails when a link's
+    frame and a joint's frame have the same name (Pinocchio issue #2313), as in
+    example-robot-data's SO-100 (link and joint ``gripper``). Joints keep their names: they
+    are the arm's coordinates. The link's frame, e.g. for :func:`with_payload`, is then
+    ``<name>_link``.
+    """
+    root = parse_xml(text, source=source)
+    joints = {str(j.get("name")) for j in root.iter("joint")}
+    links = {str(link.get("name")) for link in root.iter("link")}
+    renamed: dict[str, str] = {}
+    for name in sorted(joints & links):
+        new = f"{name}_link"
+        while new in links or new in joints:
+            new += "_"
+        renamed[name] = new
+        links.add(new)
+    if not renamed:
+        return text
+    for element in root.iter("link", "parent", "child", "gazebo"):
+        attr = {"link": "name", "gazebo": "reference"}.get(str(element.tag), "link")
+        value = element.get(attr)
+        if value in renamed:
+            element.set(attr, renamed[value])
+    return etree.tostring(root, encoding="unicode")
+
+
 def _locked_configuration(
     model: Any, ydf: Any, locked: Mapping[str, float], source: str
 ) -> tuple[list[int], Array]:
@@ -305,6 +336,8 @@ def load_arm(
         if not isinstance(name_l, str) or isinstance(value, bool) or not isinstance(value, int | float):
             raise ParameterError(f"locked must map joint names (str) to positions (numbers), got {locked!r}")
     text = read_urdf(path)
+    if locked:
+        text = _distinct_link_names(text, str(path))
     text, continuous = _unbounded_continuous(text, str(path))
     full, ydf = checked_models(text, source=str(path))
     bad = [
