@@ -131,6 +131,18 @@ def test_a_link_named_like_a_locked_joint_is_renamed_so_pinocchio_can_lock_it() 
         pin.buildReducedModel(full, [full.getJointId("gripper")], pin.neutral(full))
 
 
+def test_an_arm_that_moves_no_mass_is_refused_at_load(tmp_path: Path) -> None:
+    """Links without <inertial>: M(q) = 0, and every simulation step would be NaN."""
+    joint = '<joint name="j{0}" type="revolute"><parent link="l{1}"/><child link="l{0}"/><axis xyz="0 0 1"/>'
+    joint += '<origin xyz="0.3 0 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>'
+    body = "".join(f'<link name="l{i}"/>' for i in range(3)) + joint.format(1, 0) + joint.format(2, 1)
+    urdf = tmp_path / "massless.urdf"
+    urdf.write_text(f'<robot name="massless">{body}</robot>')
+    with pytest.raises(ModelStructureError, match=r"not positive definite: joints \['j1', 'j2'\] move no mass"):
+        load_arm(urdf)
+    assert load_arm(urdf, armature=0.01).nv == 2  # motor inertia alone can be simulated
+
+
 def test_names_paths_and_the_thesis_arm() -> None:
     assert isinstance(scara_pin.load_robot(), Robot)
     assert isinstance(scara_pin.load_robot(scara_pin.URDF_PATH), Robot)

@@ -254,6 +254,29 @@ def _locked_configuration(
     return sorted(ids), q
 
 
+def _require_inertia(model: Any, q: Array, names: Sequence[str], source: str) -> None:
+    """Refuse an arm whose joint-space inertia M(q) + armature is not positive definite.
+
+    ABA and computed torque both need M⁻¹: a joint that moves no mass (links without
+    ``<inertial>``) would make every simulation step NaN.
+    """
+    M = pin.crba(model, model.createData(), q)
+    M = np.triu(M) + np.triu(M, 1).T
+    if np.all(np.isfinite(M)):
+        try:
+            np.linalg.cholesky(M)
+            return
+        except np.linalg.LinAlgError:
+            pass
+    diagonal = np.diag(M)
+    light = [name for name, m in zip(names, diagonal.tolist(), strict=True) if not m > 1e-12 * diagonal.max()]
+    raise ModelStructureError(
+        f"the joint-space inertia M(q) of '{source}' at q = {q.tolist()} is not positive definite"
+        + (f": joints {light} move no mass or inertia" if light else "")
+        + "; give every moving link an <inertial> (mass and inertia), or give the joints an armature"
+    )
+
+
 def _friction(ydf: Any, names: Sequence[str]) -> tuple[tuple[float, ...], tuple[float, ...], tuple[str, ...]]:
     """Viscous and dry friction per joint from URDF ``<dynamics>``, 0 (an assumption) elsewhere."""
     joints = {j.name: j for j in ydf.robot.joints}
@@ -394,6 +417,7 @@ def load_arm(
         raise ParameterError(
             f"home must be {n} positions within the joint limits, got {np.asarray(home).tolist()}"
         )
+    _require_inertia(model, home_q, names, str(path))
     viscous, coulomb, source = _friction(ydf, names)
     params = ArmParameters(
         name=name if entry is not None else str(ydf.robot.name),
