@@ -179,3 +179,37 @@ def test_calling_a_controller_validates_its_inputs(robot: Robot) -> None:
             make()(z, [1e200, 0.0, 0.0], z, z, z)
     with pytest.raises(StateError, match=r"\(robot 1\)"):
         ctrl(np.zeros((2, 3)), [[0.0, 0.0, 0.0], [1e200, 0.0, 0.0]], z, z, z)
+
+
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [  # each was a numpy overflow warning, then FuzzyGains' "must be finite, got [inf, ...]"
+        ({"omega": 1e300}, r"omega \[1e\+300, 1e\+300, 1e\+300\] rad/s, .* give gains beyond float64"),
+        ({"zeta": 1e308}, "give a smaller omega or zeta, or a larger error_range"),
+        ({"error_range": 1e-320}, "give gains beyond float64"),
+        ({"omega": -25.0}, r"from_bandwidth: omega must be > 0 per joint, got \[-25.0"),
+        ({"zeta": np.nan}, "from_bandwidth: zeta must be finite"),
+    ],
+)
+def test_from_bandwidth_refuses_values_that_overflow_or_make_no_sense(
+    kwargs: dict[str, float], message: str
+) -> None:
+    with pytest.raises(ParameterError, match=message):
+        FuzzyGains.from_bandwidth(**kwargs)  # type: ignore[arg-type]
+
+
+def test_controllers_refuse_what_is_not_an_arm_or_gains(robot: Robot) -> None:
+    # each was a raw AttributeError ('str' object has no attribute 'nv' / 'shape') or TypeError
+    with pytest.raises(ParameterError, match=r"nominal must be an Arm, e\.g\. scara_pin\.load_robot\(\)"):
+        FuzzyComputedTorque("x")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="nominal must be an Arm"):
+        ComputedTorquePD("x")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="gravity_nominal must be an Arm"):
+        PID(gravity_nominal="x")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="gravity_nominal must be an Arm"):
+        FuzzyPD(gravity_nominal="x")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match=r"the gains must be a FuzzyGains .*, got str"):
+        FuzzyComputedTorque(robot, "x")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="period must be a positive number of seconds, got '1'"):
+        FuzzyComputedTorque(robot, period="1")  # type: ignore[arg-type]

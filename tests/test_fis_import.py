@@ -355,3 +355,15 @@ def test_cli_track_runs_an_imported_fis(tmp_path: Path, capsys: pytest.CaptureFi
     assert main([*args, "--fis", str(broken)]) == 2
     assert "Mamdani" in capsys.readouterr().err
     assert main([*args, "--controller", "pid", "--fis", str(fll)]) == 2
+
+
+def test_a_rule_coefficient_that_overflows_float64_is_a_format_error() -> None:
+    text = fis_text()
+    old = "MF1='push_neg':'linear',[2 0.5 -3]"
+    assert old in text
+    with pytest.raises(
+        FISFormatError, match=r"hand\.fis, line \d+: output 'torque': consequents up to 1e\+308"
+    ):
+        parse_fis(text.replace(old, "MF1='push_neg':'linear',[1e308 0.5 -3]"), "hand.fis")
+    with pytest.raises(FISFormatError, match=r"summed over the \d+ rules, overflow float64"):
+        parse_fis(text.replace(old, "MF1='push_neg':'linear',[2 0.5 -1e308]"), "hand.fis")

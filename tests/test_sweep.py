@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from scara_pin import ScaraParameters, load_robot
+from scara_pin import ParameterError, ScaraParameters, load_robot
 from scara_pin.control.controllers import FuzzyComputedTorque, FuzzyGains
 from scara_pin.sim.metrics import tracking_metrics
 from scara_pin.sim.simulation import simulate
@@ -406,3 +406,23 @@ def test_progress_bar_shows_on_a_tty_only(capfd: pytest.CaptureFixture[str]) -> 
     assert proc.wait(timeout=60) == 0
     os.close(master)
     assert b"sweep: 100%" in seen and b"3/3" in seen and b"rollout" in seen
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"threads": 0}, "threads must be an integer >= 1, got 0"),
+        ({"threads": 1.5}, "threads must be an integer >= 1, got 1.5"),
+        (
+            {"executor": "x"},
+            r"executor must be None \(run in this process\) or a concurrent.futures.Executor",
+        ),
+    ],
+)
+def test_bad_threads_or_executor_are_refused_before_anything_runs(
+    tmp_path: Path, kwargs: dict[str, Any], message: str
+) -> None:
+    store = tmp_path / "store"
+    with pytest.raises(ParameterError, match=message):
+        run_sweep(SMALL, store=store, progress=False, **kwargs)
+    assert not store.exists()  # refused before the store was opened or a chunk ran

@@ -108,3 +108,60 @@ def test_bad_definitions() -> None:
 def test_bad_trajectory_arguments_are_parameter_errors(make: Callable[[], object], message: str) -> None:
     with pytest.raises(ParameterError, match=message):
         make()
+
+
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [  # each gave numpy overflow warnings and inf/NaN, or a raw OverflowError (the circle)
+        (lambda: JointSinusoid.around([0.0, 0.0], omega=1e300), r"give \|omega\| <= 1\.34e\+154 rad/s"),
+        (lambda: JointSinusoid.around([0.0], amplitude=1e300, omega=1e10), r"give \|omega\| <= 1\.34e\+04"),
+        (
+            lambda: ThesisTrajectory(omega=(1.0, 1e300, 1.0)),
+            "omega 1e\\+300 rad/s with the amplitude of joint 2",
+        ),
+        (lambda: CircleTrajectory(omega=1e160), "omega 1e\\+160 rad/s with radius"),
+        (lambda: QuinticTrajectory(move_time=1e-300), "give a longer move_time or a shorter move"),
+        (lambda: QuinticTrajectory(start=(-1e308, 0.0, 0.0), goal=(1e308, 0.0, 0.0)), "beyond float64"),
+    ],
+)
+def test_motions_that_overflow_float64_are_refused_at_construction(
+    make: Callable[[], object], message: str
+) -> None:
+    with pytest.raises(ParameterError, match=message):
+        make()
+
+
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+def test_an_overflow_at_evaluation_is_a_parameter_error_not_inf() -> None:
+    ramp = ThesisTrajectory(rate=(0.0, 0.0, 1e300))
+    assert np.isfinite(ramp(1.0)[0]).all()
+    with pytest.raises(
+        ParameterError, match=r"'thesis' overflows float64 at t = 1e\+10 s \(desired positions"
+    ):
+        ramp(np.array([0.0, 1e10]))
+    fast = JointSinusoid.around([0.0], amplitude=1e300, omega=1e4)
+    with pytest.raises(ParameterError, match="'sinusoid' overflows float64 at t = 1e\\+305 s"):
+        fast(1e305)
+
+
+def test_an_arm_circle_out_of_reach_is_refused_before_the_ik_runs() -> None:
+    import time
+
+    import scara_pin
+    from scara_pin.sim.trajectory import ArmCircle
+
+    ur5 = scara_pin.load_robot("ur5")
+    start = time.perf_counter()
+    for radius in (1e6, 1e300):  # 1e6 ran the whole IK, then blamed the joint limits; 1e300 overflowed
+        with pytest.raises(
+            ParameterError, match=r"out of the arm's reach: frame 'tool0' .* never more than 1\.24 m"
+        ):
+            ArmCircle(ur5, "tool0", radius=radius)
+    assert time.perf_counter() - start < 0.05  # refused up front: 10 000 CLIK steps take about 1 s
+    with pytest.raises(ParameterError, match=r"no circle of radius above 0\.92\d m can be followed"):
+        ArmCircle(ur5, "tool0", radius=1.0)  # a full turn: 2 r must be within the reach of the start
+    with pytest.raises(ParameterError, match=r"turns the circle by more than π per step .* <= 3142 rad/s"):
+        ArmCircle(ur5, "tool0", omega=1e300, duration=0.1)
+    with pytest.raises(ParameterError, match=r"gain 1e\+300 1/s times step 0\.001 s exceeds 2\.78"):
+        ArmCircle(ur5, "tool0", gain=1e300, duration=0.1)

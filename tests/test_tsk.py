@@ -14,9 +14,11 @@ from scara_pin.fuzzy.tsk import (
     THESIS_OUTPUT_CONSTANTS,
     THESIS_TERM_NAMES,
     AndMethod,
+    Bell,
     EvalPath,
     FuzzyInput,
     Gaussian,
+    Gaussian2,
     MembershipFunction,
     Trapezoid,
     Triangle,
@@ -552,3 +554,32 @@ def test_to_fll_structure(fis: TSKFis) -> None:
     assert "  rule: if error is PS and d_error is ZE then position is PS" in lines
     assert sum(line.startswith("  rule: ") for line in lines) == 25
     assert "  conjunction: AlgebraicProduct" in thesis_fis("product").to_fll().splitlines()
+
+
+def test_consequents_whose_sums_overflow_float64_are_refused() -> None:
+    fis = thesis_fis()
+    big = np.array([-1e308, -0.0431, 0.0, 1e308, 1e308])  # was RuntimeWarning "overflow in reduce" + inf
+    with pytest.raises(
+        ParameterError, match=r"consequents up to 1e\+308 .* summed over the 25 rules, overflow float64"
+    ):
+        TSKFis(fis.inputs, TSKOutput("u", THESIS_TERM_NAMES, big), fis.rules)
+    slopes = np.full((5, 2), 1e308)  # p x1 overflows at x1 = 90 (silently inf on the point path)
+    with pytest.raises(ParameterError, match=r"consequents up to inf .* keep that below 7\.19e\+306"):
+        TSKFis(fis.inputs, TSKOutput("u", THESIS_TERM_NAMES, np.zeros(5), slopes), fis.rules)
+    largest = TSKFis(fis.inputs, TSKOutput("u", THESIS_TERM_NAMES, np.full(5, 7e306)), fis.rules)
+    assert largest.evaluate(np.linspace(-90, 90, 7), 0.0) == pytest.approx(7e306, rel=1e-12)
+
+
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+def test_narrow_smooth_terms_give_their_limit_without_warnings() -> None:
+    # exp(-z²) and 1 / (1 + z^(2b)) overflow in between: the membership is 0, numpy used to warn
+    assert Gaussian(0.0, 1e-300)(np.array([1.0, 0.0])).tolist() == [0.0, 1.0]
+    assert Bell(0.0, 1.0, 1e300)(np.array([2.0, 0.5])).tolist() == [0.0, 1.0]
+    assert Gaussian2(0.0, 1e-300, 1.0, 1e-300)(np.array([3.0, 0.5])).tolist() == [0.0, 1.0]
+
+
+def test_a_universe_wider_than_float64_is_refused() -> None:
+    with pytest.raises(
+        ParameterError, match=r"universe \(-1e\+308, 1e\+308\) needs .* a finite width hi - lo"
+    ):
+        FuzzyInput("x", (-1e308, 1e308), (Triangle(-1e308, 0.0, 1e308),), ("a",))

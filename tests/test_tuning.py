@@ -153,3 +153,30 @@ def test_bad_arguments_are_refused() -> None:
     # an error found by the rollouts, inside SciPy's optimiser, comes back as it is (not a RuntimeError)
     with pytest.raises(ParameterError, match="this arm has 3 joints"):
         tune_gains(JointSinusoid.around(np.zeros(7), 0.2, 1.0), budget=100, popsize=1, duration=0.2)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [  # each was a raw AttributeError, or SciPy's RuntimeError, or silently ignored (threads=0)
+        ({"bounds": (1, 2)}, r"bounds must be a GainBounds, e\.g\. GainBounds\(omega="),
+        ({"cost": "x"}, "cost must be a TrackingCost"),
+        ({"executor": "x"}, "executor must be None .* or a concurrent.futures.Executor"),
+        ({"threads": 0}, "threads must be an integer >= 1, got 0"),
+        ({"threads": 1.5}, "threads must be an integer >= 1, got 1.5"),
+        ({"plants": []}, "plants is empty: give at least one plant"),
+        ({"plants": [3]}, "plants of the thesis arm are ScaraParameters"),
+    ],
+)
+def test_wrong_types_are_refused_before_the_optimiser_runs(kwargs: dict[str, Any], message: str) -> None:
+    _require("scipy")
+    with pytest.raises(ParameterError, match=message):
+        tune_gains(**kwargs, budget=100, popsize=1, duration=0.01)
+
+
+def test_evaluate_gains_refuses_what_is_not_gains_or_a_cost() -> None:
+    with pytest.raises(
+        ParameterError, match=r"gains must be a FuzzyGains \(e\.g\. FuzzyGains\.from_bandwidth"
+    ):
+        evaluate_gains("x", duration=0.01)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="cost must be a TrackingCost"):
+        evaluate_gains(FuzzyGains.from_bandwidth(), duration=0.01, cost=(1, 2))  # type: ignore[arg-type]

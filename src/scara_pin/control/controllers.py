@@ -18,7 +18,6 @@ per class). Errors are e = q_d - q and ė = q̇_d - q̇.
 from __future__ import annotations
 
 import functools
-import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -26,7 +25,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..core.arrays import BatchRows, as_joint_array
+from ..core.arrays import BatchRows, as_joint_array, is_finite_number
 from ..core.exceptions import ParameterError, StateError
 from ..core.limits import check_limit
 from ..fuzzy.tsk import TSKFis, thesis_fis
@@ -241,9 +240,19 @@ class FuzzyGains:
             )
         except ValueError as e:
             raise ParameterError(f"from_bandwidth: every argument must be a scalar or {n} values: {e}") from e
-        ge = half / er
-        out = scale * w**2 / (k1 * ge)
-        return cls(error=ge, rate=scale * 2 * z * w / (k2 * out), output=out)
+        for name, x in (("omega", w), ("zeta", z), ("error_range", er), ("output_scale", scale)):
+            _gain(x, f"from_bandwidth: {name}", n=n)  # finite and > 0 per joint
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):  # refused just below
+            ge = half / er
+            out = scale * w**2 / (k1 * ge)
+            rate = scale * 2 * z * w / (k2 * out)
+        if not (np.isfinite(ge).all() and np.isfinite(out).all() and np.isfinite(rate).all()):
+            raise ParameterError(
+                f"from_bandwidth: omega {w.tolist()} rad/s, zeta {z.tolist()} and error_range {er.tolist()} "
+                "give gains beyond float64 (G_out ∝ ω² error_range, G_de ∝ ζ / (ω error_range)): "
+                "give a smaller omega or zeta, or a larger error_range"
+            )
+        return cls(error=ge, rate=rate, output=out)
 
     def as_thesis_dict(self) -> dict[str, Any]:
         """Return the gains under the thesis's names G1-G9 (Fig. 4.3)."""
@@ -265,8 +274,21 @@ def _check_backend(name: str | None, nominal: Arm) -> BatchDynamics:
     return name  # type: ignore[return-value]
 
 
+def _check_arm(nominal: object, what: str) -> None:
+    """Refuse a controller's model of the arm that is not an :class:`~scara_pin.model.arm.Arm`."""
+    if not isinstance(nominal, Arm):
+        raise ParameterError(
+            f"{what} must be an Arm, e.g. scara_pin.load_robot() (the thesis arm) or "
+            f"scara_pin.load_robot('panda'), got {type(nominal).__name__}"
+        )
+
+
 def _check_joints(gains: Array | FuzzyGains, nominal: Arm | None, what: str) -> int:
     """Return the number of joints of ``gains``, which must match ``nominal``'s."""
+    if not isinstance(gains, FuzzyGains | np.ndarray):
+        raise ParameterError(
+            f"{what} must be a FuzzyGains (e.g. FuzzyGains.from_bandwidth()), got {type(gains).__name__}"
+        )
     n = gains.joints if isinstance(gains, FuzzyGains) else int(gains.shape[-1])
     if nominal is not None and n != nominal.nv:
         raise ParameterError(
@@ -354,6 +376,7 @@ class FuzzyComputedTorque(Controller):
         period: float = 1e-3,
         batch_dynamics: BatchDynamics | None = None,
     ) -> None:
+        _check_arm(nominal, "nominal")
         self.nominal = nominal
         self.fis = fis or thesis_fis()
         self.gains = gains or FuzzyGains.from_bandwidth(fis=self.fis, joints=_joints_or_none(nominal))
@@ -417,6 +440,8 @@ class FuzzyPD(Controller):
         gravity_nominal: Arm | None = None,
         period: float = 1e-3,
     ) -> None:
+        if gravity_nominal is not None:
+            _check_arm(gravity_nominal, "gravity_nominal")
         self.fis = fis or thesis_fis()
         if gains is None and gravity_nominal is not None and not isinstance(gravity_nominal, Robot):
             gains = FuzzyGains.from_bandwidth(
@@ -479,6 +504,8 @@ class PID(Controller):
         gravity_nominal: Arm | None = None,
         period: float = 1e-3,
     ) -> None:
+        if gravity_nominal is not None:
+            _check_arm(gravity_nominal, "gravity_nominal")
         if gravity_nominal is not None and not isinstance(gravity_nominal, Robot):  # n-joint defaults
             inertia, omega = joint_inertia(gravity_nominal), 15.0
             arm = (inertia * omega**2, inertia * omega**3 / 5.0, 2.0 * inertia * omega)
@@ -544,6 +571,7 @@ class ComputedTorquePD(Controller):
         period: float = 1e-3,
         batch_dynamics: BatchDynamics | None = None,
     ) -> None:
+        _check_arm(nominal, "nominal")
         self.nominal = nominal
         self.batch_dynamics = _check_backend(batch_dynamics, nominal)
         self.kp, self.kd = _gain(kp, "kp", n=nominal.nv), _gain(kd, "kd", positive=False, n=nominal.nv)
@@ -572,7 +600,7 @@ class ComputedTorquePD(Controller):
 
 
 def _period(period: float) -> float:
-    if not (math.isfinite(period) and period > 0.0):
+    if not (is_finite_number(period) and period > 0.0):
         raise ParameterError(f"period must be a positive number of seconds, got {period!r}")
     return float(period)
 

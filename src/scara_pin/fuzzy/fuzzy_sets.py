@@ -250,19 +250,12 @@ class _Family:
 
     def __call__(self, x: FloatArray) -> FloatArray:
         """Memberships ``(m, n)`` at the finite points ``x`` of shape ``(n,)``."""
-        if self.kind == "gaussian":
-            z: FloatArray = (x - self.params[0]) / self.params[1]
-            return np.exp(-0.5 * z * z)
-        if self.kind == "gaussian2":  # fuzzylite's expression, term by term
-            ma, sa, mb, sb = self.params
-            left = np.where(x < ma, np.exp(-(x - ma) * (x - ma) / (2.0 * sa * sa)), 1.0)
-            right = np.where(x > mb, np.exp(-(x - mb) * (x - mb) / (2.0 * sb * sb)), 1.0)
-            both: FloatArray = left * right
-            return both
-        if self.kind == "bell":
-            c, w, slope = self.params
-            bell: FloatArray = 1.0 / (1.0 + np.abs((x - c) / w) ** (2.0 * slope))
-            return bell
+        if self.kind != "linear":
+            # far from a narrow term the exponent overflows to inf and the membership is its
+            # limit, 0 (exp(-inf), 1 / inf): no RuntimeWarning for it; gaussian2's unused
+            # branch of np.where may be 0/0
+            with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+                return self._smooth(x)
         b, rise, c, fall = self.params
         mu: FloatArray = x - b
         mu /= rise
@@ -274,6 +267,21 @@ class _Family:
         np.minimum(mu, 1.0, out=mu)  # max/min: np.clip costs 4x more on small inputs
         np.maximum(mu, 0.0, out=mu)
         return mu
+
+    def _smooth(self, x: FloatArray) -> FloatArray:
+        """Memberships of a Gaussian, two-sided Gaussian or bell family (:meth:`__call__`)."""
+        if self.kind == "gaussian":
+            z: FloatArray = (x - self.params[0]) / self.params[1]
+            return np.exp(-0.5 * z * z)
+        if self.kind == "gaussian2":  # fuzzylite's expression, term by term
+            ma, sa, mb, sb = self.params
+            left = np.where(x < ma, np.exp(-(x - ma) * (x - ma) / (2.0 * sa * sa)), 1.0)
+            right = np.where(x > mb, np.exp(-(x - mb) * (x - mb) / (2.0 * sb * sb)), 1.0)
+            both: FloatArray = left * right
+            return both
+        c, w, slope = self.params
+        bell: FloatArray = 1.0 / (1.0 + np.abs((x - c) / w) ** (2.0 * slope))
+        return bell
 
 
 def _require_finite(a: FloatArray, label: str) -> None:
@@ -313,8 +321,11 @@ class FuzzyInput:
             object.__setattr__(self, attr, value)
         where = f"input {self.name!r}"
         _check_names(where, self.name, names, len(terms))
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
-            raise ParameterError(f"{where}: universe {self.universe} needs finite lo < hi")
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi and math.isfinite(hi - lo)):
+            raise ParameterError(
+                f"{where}: universe {self.universe} needs finite lo < hi with a finite width hi - lo "
+                "(at most 1.8e308)"
+            )
         if not all(isinstance(t, Triangle | Trapezoid | Gaussian | Gaussian2 | Bell) for t in terms):
             raise ParameterError(f"{where}: terms must be Triangle, Trapezoid, Gaussian, Gaussian2 or Bell")
         peaks = [t.peak for t in terms]

@@ -98,6 +98,7 @@ _BLOCK = 16384  # points per block: the measured optimum (13-18 ns a point, agai
 _EVEN_RTOL = 1e-14  # knots this close to an even grid use the affine cell lookup
 _FIRING_GRID = 401  # points per input of the total-firing check when rule weights hold zeros
 _FIRING_FLOOR = 1e-12  # required total weighted firing on that grid (wtaver)
+_FLOAT_MAX = float(np.finfo(np.float64).max)
 
 THESIS_UNIVERSE: tuple[float, float] = (-90.0, 90.0)
 """Universe of both inputs (§3.3.6.2(a): "scaled to some numbers in the interval [-90 90]")."""
@@ -192,6 +193,7 @@ class TSKFis:
             raise ParameterError(f"defuzzifier must be 'wtaver' or 'wtsum', got {self.defuzzifier!r}")
         rules = _readonly(r.astype(np.intp))
         coef = _readonly(np.ascontiguousarray(self.output.coefficients()[rules.reshape(-1)].T))
+        self._check_output_sums(coef)
         weights = np.ones((n1, n2)) if self.rule_weights is None else np.array(self.rule_weights, dtype=float)
         if weights.shape != (n1, n2) or not np.all((weights >= 0.0) & (weights <= 1.0)):
             raise ParameterError(
@@ -220,6 +222,24 @@ class TSKFis:
                     f"no rule with a positive weight fires at ({x[0, k]!r}, {x[1, k]!r}); the weighted "
                     "average would be 0/0 there: give those rules a weight > 0 or add rules"
                 )
+
+    def _check_output_sums(self, coef: FloatArray) -> None:
+        """Refuse consequents whose weighted sums over the rules can overflow float64.
+
+        Every sum the evaluation forms (``sum(w_r z_r)``, ``sum(w_r p_r) x1``, ...) is at most
+        ``n_rules (max|p| X1 + max|q| X2 + max|r|)``, X_i the largest ``|x_i|`` of universe i
+        (inputs are clipped to it) and ``w_r <= 1``.
+        """
+        scale = np.array([max(abs(lo), abs(hi)) for lo, hi in (v.universe for v in self.inputs)] + [1.0])
+        n = coef.shape[1]
+        with np.errstate(over="ignore"):
+            per_rule = float(np.abs(coef).max(axis=1) @ scale)
+        if not per_rule <= _FLOAT_MAX / n:
+            raise ParameterError(
+                f"output {self.output.name!r}: consequents up to {per_rule:.3g} (max|p| |x1| + max|q| |x2| "
+                f"+ max|r| over the input universes), summed over the {n} rules, overflow float64 "
+                f"(1.8e308): keep that below {_FLOAT_MAX / n:.3g}"
+            )
 
     def _fast_tables(self) -> _FastTables | None:
         if self.defuzzifier != "wtaver" or not np.all(cast(FloatArray, self.rule_weights) == 1.0):

@@ -22,6 +22,7 @@ time derivatives.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field, is_dataclass
 from typing import Any, Literal
 
@@ -59,6 +60,49 @@ def _times(t: ArrayLike) -> Array:
     if ta.ndim > 1 or not np.all(np.isfinite(ta)):
         raise StateError(f"t must be a finite scalar or 1-D array of times in [s], got shape {ta.shape}")
     return ta
+
+
+_FLOAT_MAX = float(np.finfo(np.float64).max)
+
+
+def _finite_motion(
+    name: str, ta: Array, motion: Callable[[], tuple[Array, Array, Array]]
+) -> tuple[Array, Array, Array]:
+    """Return ``motion()`` of the trajectory ``name`` at times ``ta``, refusing a float64 overflow.
+
+    Raises
+    ------
+    ParameterError
+        If a desired position, velocity or acceleration overflows (e.g. a ramp rate times a
+        huge time), instead of numpy's RuntimeWarning and inf or NaN.
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        out = motion()
+    for what, x in zip(("positions", "velocities", "accelerations"), out, strict=True):
+        if not np.isfinite(x).all():
+            k = np.argwhere(~np.isfinite(np.atleast_2d(x)))[0, 0]
+            at = float(np.atleast_1d(ta)[k])
+            raise ParameterError(
+                f"the trajectory {name!r} overflows float64 at t = {at:.6g} s (desired {what} "
+                "beyond 1.8e308): give smaller amplitudes, rates or frequencies, or earlier times"
+            )
+    return out
+
+
+def _peak_frequency(kind: str, what: str, amplitude: float, omega: float) -> None:
+    """Refuse a sinusoid A sin(ω t) whose ω² or peak acceleration |A| ω² overflows float64."""
+    bound = float(np.sqrt(_FLOAT_MAX / max(abs(amplitude), 1.0)))
+    if abs(omega) > bound:
+        raise ParameterError(
+            f"{kind}: omega {omega:g} rad/s with {what} {amplitude:g} gives desired accelerations "
+            f"|A| ω² beyond float64 (1.8e308): give |omega| <= {bound:.3g} rad/s"
+        )
+
+
+def _sinusoid_peaks(traj: Trajectory, amplitude: tuple[float, ...], omega: tuple[float, ...]) -> None:
+    """:func:`_peak_frequency` of every joint's sinusoid."""
+    for j, (A, w) in enumerate(zip(amplitude, omega, strict=True)):
+        _peak_frequency(type(traj).__name__, f"the amplitude of joint {j + 1}", A, w)
 
 
 class Trajectory(ABC):
@@ -152,13 +196,25 @@ class ThesisTrajectory(Trajectory):
             raise ParameterError(
                 f"a ThesisTrajectory has 3 joints, got {len(self.amplitude)} values per field"
             )
+        _sinusoid_peaks(self, self.amplitude, self.omega)
 
     def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
-        """Desired positions, velocities and accelerations at times ``t`` [s]."""
-        ta = _times(t)[..., None]
+        """Desired positions, velocities and accelerations at times ``t`` [s].
+
+        Raises
+        ------
+        ParameterError
+            If a value overflows float64 (:func:`_finite_motion`).
+        """
+        ta = _times(t)
         A, w, b, c = (np.asarray(x) for x in (self.amplitude, self.omega, self.rate, self.offset))
-        s, co = np.sin(w * ta), np.cos(w * ta)
-        return A * s + b * ta + c, A * w * co + b + 0.0 * ta, -A * w**2 * s
+
+        def motion() -> tuple[Array, Array, Array]:
+            tc = ta[..., None]
+            s, co = np.sin(w * tc), np.cos(w * tc)
+            return A * s + b * tc + c, A * w * co + b + 0.0 * tc, -A * w**2 * s
+
+        return _finite_motion(self.name, ta, motion)
 
 
 @dataclass(frozen=True)
@@ -184,6 +240,15 @@ class QuinticTrajectory(Trajectory):
         if not _positive(self.move_time):
             raise ParameterError(f"move_time must be a finite number > 0 s, got {self.move_time!r}")
         _joint_tuples(self, "start", "goal")
+        T = float(self.move_time)
+        with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
+            scale = 6.0 / T / T  # the peak acceleration is 5.77 |goal - start| / T²
+            peak = np.abs(np.subtract(self.goal, self.start)) * scale
+        if not (np.isfinite(scale) and np.isfinite(peak).all()):
+            raise ParameterError(
+                f"QuinticTrajectory: a move of goal - start over move_time {T:g} s gives desired "
+                "accelerations beyond float64 (1.8e308): give a longer move_time or a shorter move"
+            )
 
     def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
         """Desired positions, velocities and accelerations at times ``t`` [s]."""
@@ -241,6 +306,7 @@ class JointSinusoid(Trajectory):
 
     def __post_init__(self) -> None:
         _joint_tuples(self, "center", "amplitude", "omega")
+        _sinusoid_peaks(self, self.amplitude, self.omega)
 
     @classmethod
     def around(cls, center: ArrayLike, amplitude: float = 0.2, omega: float = 1.0) -> JointSinusoid:
@@ -257,11 +323,22 @@ class JointSinusoid(Trajectory):
         return cls(center=tuple(c.tolist()), amplitude=(A,) * c.size, omega=(w,) * c.size)
 
     def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
-        """Desired positions, velocities and accelerations at times ``t`` [s]."""
-        ta = _times(t)[..., None]
+        """Desired positions, velocities and accelerations at times ``t`` [s].
+
+        Raises
+        ------
+        ParameterError
+            If a value overflows float64 (:func:`_finite_motion`).
+        """
+        ta = _times(t)
         c, A, w = (np.asarray(x) for x in (self.center, self.amplitude, self.omega))
-        s = np.sin(w * ta)
-        return c + A * s, A * w * np.cos(w * ta), -A * w**2 * s
+
+        def motion() -> tuple[Array, Array, Array]:
+            tc = ta[..., None]
+            s = np.sin(w * tc)
+            return c + A * s, A * w * np.cos(w * tc), -A * w**2 * s
+
+        return _finite_motion(self.name, ta, motion)
 
 
 @dataclass(frozen=True)
@@ -297,6 +374,7 @@ class CircleTrajectory(Trajectory):
             raise ParameterError(f"radius must be a finite number > 0 m, got {self.radius!r}")
         if not (is_finite_number(self.omega) and self.omega != 0):
             raise ParameterError(f"omega must be a finite non-zero number of rad/s, got {self.omega!r}")
+        _peak_frequency("CircleTrajectory", "radius [m]", float(self.radius), float(self.omega))
         _joint_tuples(self, "center")
         if len(self.center) != 3:
             raise ParameterError(f"center must be (x, y, z) in m, got {self.center!r}")
@@ -317,8 +395,20 @@ class CircleTrajectory(Trajectory):
         return x, dx, ddx
 
     def __call__(self, t: ArrayLike) -> tuple[Array, Array, Array]:
-        """Desired positions, velocities and accelerations at times ``t`` [s]."""
-        x, dx, ddx = self._path(_times(t))
+        """Desired positions, velocities and accelerations at times ``t`` [s].
+
+        Raises
+        ------
+        ParameterError
+            If the circle passes through a singular configuration, or a value overflows
+            float64 (:func:`_finite_motion`).
+        """
+        ta = _times(t)
+        return _finite_motion(self.name, ta, lambda: self._joints(ta))
+
+    def _joints(self, ta: Array) -> tuple[Array, Array, Array]:
+        """Joint motion at times ``ta`` [s] (:meth:`__call__`)."""
+        x, dx, ddx = self._path(ta)
         sol = cf.inverse_kinematics(x, self.params)
         q = sol.positive if self.elbow == "positive" else sol.negative
         l1, l2 = self.params.l1, self.params.l2
@@ -366,6 +456,40 @@ def scenario(name: str, params: ScaraParameters | None = None) -> Trajectory:
     if name == "p2p":
         return QuinticTrajectory()
     raise ParameterError(f"unknown scenario {name!r}; choose thesis, circle or p2p")
+
+
+_RK4_STABLE = 2.78
+"""Largest K h for which RK4 integrates ė = -K e without growing (2.785 to 4 digits)."""
+
+
+def _reach(model: Any, frame_id: int) -> tuple[Array, float]:
+    """Return a fixed point of the arm and the farthest its frame ``frame_id`` can be from it [m].
+
+    The point is the origin of the first joint of the frame's chain (fixed for a revolute
+    joint); the distance is the sum of the link offsets from there to the frame
+    (``jointPlacements`` and the frame's placement) plus the travel of its prismatic joints.
+    An upper bound, cheap to compute; ``inf`` for joints that are neither revolute nor prismatic,
+    or a prismatic joint without limits.
+    """
+    frame = model.frames[frame_id]
+    chain = []
+    j = int(frame.parentJoint)
+    while j > 0:
+        chain.append(j)
+        j = int(model.parents[j])
+    if not chain:  # a frame on the base does not move
+        return np.array(frame.placement.translation), 0.0
+    chain.reverse()
+    reach = float(np.linalg.norm(frame.placement.translation))
+    reach += sum(float(np.linalg.norm(model.jointPlacements[i].translation)) for i in chain[1:])
+    for i in chain:
+        kind = model.joints[i].shortname()
+        if kind in ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"):
+            k = model.idx_qs[i]
+            reach += max(abs(model.lowerPositionLimit[k]), abs(model.upperPositionLimit[k]))
+        elif not kind.startswith(("JointModelR", "JointModelSpherical")):
+            return np.zeros(3), np.inf
+    return np.array(model.jointPlacements[chain[0]].translation), reach
 
 
 @dataclass(frozen=True, eq=False)
@@ -449,6 +573,18 @@ class ArmCircle(Trajectory):
             raise ParameterError(f"frame must be a frame name (str), got {self.frame!r}")
         if not self.arm.model.existFrame(self.frame):
             raise ParameterError(f"the arm has no frame {self.frame!r}")
+        for what, value in (("gain", self.gain), ("posture_gain", self.posture_gain)):
+            if value * self.step > _RK4_STABLE:
+                raise ParameterError(
+                    f"{what} {value:g} 1/s times step {self.step:g} s exceeds {_RK4_STABLE} (the stability "
+                    f"limit of RK4): give {what} <= {_RK4_STABLE / self.step:.4g} 1/s or a smaller step"
+                )
+        if abs(self.omega) * self.step > np.pi:
+            raise ParameterError(
+                f"omega {self.omega:g} rad/s turns the circle by more than π per step of {self.step:g} s, "
+                f"which the CLIK integration cannot follow: give |omega| <= {np.pi / self.step:.4g} rad/s "
+                "or a smaller step"
+            )
         check_steps(self.duration / self.step, f"an ArmCircle of {self.duration:g} s at step {self.step:g} s")
         steps = round(self.duration / self.step)
         model = self.arm.model
@@ -458,6 +594,17 @@ class ArmCircle(Trajectory):
         pin.framesForwardKinematics(model, data, home)
         x0 = np.array(data.oMf[fid].translation)
         r, w = float(self.radius), float(self.omega)
+        anchor, reach = _reach(model, fid)
+        # the circle's farthest point from x0 is 2 r |sin(ωt / 2)| away, ωt over [0, ω duration]
+        span = 2.0 * float(np.sin(min(abs(w) * self.duration, np.pi) / 2.0))
+        farthest = reach + float(np.linalg.norm(x0 - anchor))  # x0 is within reach of the anchor
+        if r * span > farthest:
+            raise ParameterError(
+                f"the circle of radius {r:g} m is out of the arm's reach: frame {self.frame!r} starts "
+                f"{farthest - reach:.3g} m from the arm's first joint and is never more than {reach:.3g} m "
+                f"from it (the sum of its link offsets), so no circle of radius above "
+                f"{farthest / span:.3g} m can be followed: make it smaller"
+            )
 
         def target(t: float) -> tuple[Array, Array]:
             c, s = np.cos(w * t), np.sin(w * t)
@@ -476,18 +623,24 @@ class ArmCircle(Trajectory):
         h = float(self.step)
         qs, vs = np.empty((steps + 1, model.nv)), np.empty((steps + 1, model.nv))
         q, worst = home.copy(), 0.0
-        for k in range(steps + 1):
-            t = k * h
-            vs[k], err = law(t, q)
-            qs[k] = q
-            worst = max(worst, err)
-            if k == steps:
-                break
-            k2 = law(t + h / 2, q + h / 2 * vs[k])[0]
-            k3 = law(t + h / 2, q + h / 2 * k2)[0]
-            k4 = law(t + h, q + h * k3)[0]
-            q = q + h / 6 * (vs[k] + 2 * k2 + 2 * k3 + k4)
-        accs = np.gradient(vs, h, axis=0)
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverging integration is refused below
+            for k in range(steps + 1):
+                t = k * h
+                vs[k], err = law(t, q)
+                qs[k] = q
+                worst = max(worst, err)
+                if k == steps:
+                    break
+                k2 = law(t + h / 2, q + h / 2 * vs[k])[0]
+                k3 = law(t + h / 2, q + h / 2 * k2)[0]
+                k4 = law(t + h, q + h * k3)[0]
+                q = q + h / 6 * (vs[k] + 2 * k2 + 2 * k3 + k4)
+            accs = np.gradient(vs, h, axis=0)
+        if not (np.isfinite(qs).all() and np.isfinite(vs).all() and np.isfinite(accs).all()):
+            raise ParameterError(
+                f"the CLIK integration of the circle diverged (gain {self.gain:g} 1/s, posture_gain "
+                f"{self.posture_gain:g} 1/s at step {h:g} s): lower the gains or the step"
+            )
         lo, hi = self.arm.position_limits
         if np.any(qs < lo) or np.any(qs > hi):
             raise ParameterError(

@@ -17,6 +17,7 @@ joints, and returns :func:`output_columns` of n joints.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, replace
 from typing import Any, cast
 
@@ -25,6 +26,7 @@ from numpy.typing import NDArray
 
 from ..control.controllers import ARM_ERROR_RANGE, FuzzyComputedTorque, FuzzyGains
 from ..core.exceptions import ParameterError, ScaraPinError, SweepError
+from ..core.limits import check_count
 from ..model.arm import Arm
 from ..model.arms import arm_variant
 from ..sim.batch import BatchResult, Record, simulate_batch
@@ -39,6 +41,9 @@ __all__ = [
     "OUTPUT_COLUMNS",
     "ChunkTask",
     "SweepError",
+    "check_executor",
+    "check_plants",
+    "check_threads",
     "describe_row",
     "empty_outputs",
     "output_columns",
@@ -188,6 +193,60 @@ def stack_gains(gains: Sequence[FuzzyGains]) -> FuzzyGains:
     return FuzzyGains(*(np.stack([getattr(g, f) for g in gains]) for f in _GAIN_FIELDS))
 
 
+def check_threads(threads: object) -> int | None:
+    """Return ``threads``, Pinocchio threads per dynamics call: ``None`` (the default) or an integer >= 1.
+
+    Raises
+    ------
+    ParameterError
+        For anything else (0, a negative number, a float, a bool, a string).
+    """
+    return None if threads is None else check_count("threads", threads)
+
+
+def check_executor(executor: object) -> Executor | None:
+    """Return ``executor`` if it is ``None`` (run in this process) or a :class:`concurrent.futures.Executor`.
+
+    Raises
+    ------
+    ParameterError
+        For anything else, e.g. a ``distributed.Client`` itself (give ``client.get_executor()``).
+    """
+    if executor is not None and not isinstance(executor, Executor):
+        raise ParameterError(
+            f"executor must be None (run in this process) or a concurrent.futures.Executor, e.g. "
+            f"ProcessPoolExecutor() or distributed.Client(...).get_executor(); got {type(executor).__name__}"
+        )
+    return executor
+
+
+def check_plants(plants: object, nominal: ScaraParameters | Arm | None) -> tuple[Any, ...]:
+    """Return ``plants`` as a tuple: one or more plants of the arm ``nominal`` models.
+
+    Raises
+    ------
+    ParameterError
+        If ``plants`` is empty or not a sequence, or if ``nominal`` is an arm and a plant is
+        not an arm of its joints, or ``nominal`` is not an arm and a plant is not a
+        :class:`~scara_pin.thesis.parameters.ScaraParameters`.
+    """
+    if isinstance(plants, str | bytes) or not isinstance(plants, Sequence):
+        raise ParameterError(f"plants must be a sequence of plants, got {type(plants).__name__}")
+    if not plants:
+        raise ParameterError("plants is empty: give at least one plant")
+    if isinstance(nominal, Arm):
+        if not all(isinstance(p, Arm) and p.nv == nominal.nv for p in plants):
+            raise ParameterError(
+                f"with an arm as nominal, every plant must be an Arm of its {nominal.nv} joints "
+                "(e.g. scara_pin.model.arms.arm_variant(nominal, payload=1.0))"
+            )
+    elif not all(isinstance(p, ScaraParameters) for p in plants):
+        raise ParameterError(
+            "plants of the thesis arm are ScaraParameters; for arm plants give nominal=the arm"
+        )
+    return tuple(plants)
+
+
 def rollouts(
     plants: Sequence[ScaraParameters] | Sequence[Arm],
     gains: FuzzyGains,
@@ -225,24 +284,18 @@ def rollouts(
     Raises
     ------
     ParameterError
-        If ``nominal`` is an arm and a plant is not an arm of its joints, or the reverse.
+        For no plants, if ``nominal`` is an arm and a plant is not an arm of its joints, or the
+        reverse, or for ``threads`` other than ``None`` or an integer >= 1.
     """
+    every = check_plants(plants, nominal)
+    threads = check_threads(threads)
     if isinstance(nominal, Arm):
-        arms = [p for p in plants if isinstance(p, Arm) and p.nv == nominal.nv]
-        if len(arms) != len(plants):
-            raise ParameterError(
-                f"with an arm as nominal, every plant must be an Arm of its {nominal.nv} joints "
-                "(e.g. scara_pin.model.arms.arm_variant(nominal, payload=1.0))"
-            )
+        arms: list[Arm] = list(every)
         for arm in arms:
             arm.threads = threads or arm.threads
         controller = FuzzyComputedTorque(nominal, gains)
         return simulate_batch(arms, controller, trajectory, duration, dt, record=record, on_divergence="mark")
-    params = [p for p in plants if isinstance(p, ScaraParameters)]
-    if len(params) != len(plants):
-        raise ParameterError(
-            "plants of the thesis arm are ScaraParameters; for arm plants give nominal=the arm"
-        )
+    params: list[ScaraParameters] = list(every)
     robots: dict[ScaraParameters, Robot] = {}
     for p in params:
         if p not in robots:

@@ -27,7 +27,15 @@ from typing import Any
 
 from numpy.typing import NDArray
 
-from .rollout import OUTPUT_COLUMNS, ChunkTask, SweepError, describe_row, run_chunk
+from .rollout import (
+    OUTPUT_COLUMNS,
+    ChunkTask,
+    SweepError,
+    check_executor,
+    check_threads,
+    describe_row,
+    run_chunk,
+)
 from .spec import SweepSpec, load_spec
 from .store import SweepStore, SweepTable, assemble, read_store
 from .variables import VARIABLES, Columns, Sample, SweepSpecError, SweepStoreError
@@ -135,6 +143,9 @@ def run_sweep(
 
     Raises
     ------
+    ParameterError
+        For an ``executor`` that is not a :class:`concurrent.futures.Executor`, or ``threads``
+        other than ``None`` or an integer >= 1 (checked before anything runs).
     SweepSpecError
         For an invalid spec or spec file.
     SweepStoreError
@@ -143,6 +154,7 @@ def run_sweep(
         After every chunk has been tried, if some failed: it names each failing row and its
         inputs (``rows``, ``inputs``); the finished chunks are in the store.
     """
+    executor, threads = check_executor(executor), check_threads(threads)
     spec = spec if isinstance(spec, SweepSpec) else load_spec(spec)
     inputs = spec.inputs()
     chunks = spec.chunks(inputs)

@@ -62,7 +62,7 @@ from ..sim.stepping import control_samples
 from ..sim.trajectory import Trajectory, arm_motion
 from ..sim.trajectory import scenario as make_scenario
 from ..thesis.parameters import ScaraParameters
-from .rollout import rollouts, stack_gains
+from .rollout import check_executor, check_plants, check_threads, rollouts, stack_gains
 from .variables import BANDWIDTH_DEFAULTS
 
 __all__ = ["GainBounds", "GainEvaluation", "TrackingCost", "TuningResult", "evaluate_gains", "tune_gains"]
@@ -217,17 +217,22 @@ def _setup(
     cost: TrackingCost | None,
 ) -> _Setup:
     """Resolve the plants, motion and cost of the thesis arm or of a generic ``nominal`` arm."""
+    if cost is not None and not isinstance(cost, TrackingCost):
+        raise ParameterError(
+            f"cost must be a TrackingCost (e.g. TrackingCost(torque_weight=0.2)) or None for the "
+            f"documented default, got {type(cost).__name__}"
+        )
     variants: tuple[Any, ...]
     if isinstance(nominal, Arm):
         n, arm, label = nominal.nv, True, "the arm"
-        variants = tuple(plants or [nominal])
+        variants = (nominal,) if plants is None else check_plants(plants, nominal)
         if isinstance(scenario, Trajectory):
             traj = scenario
         else:
             traj = arm_motion(nominal, scenario or "sinusoid", duration=duration)
     else:
         n, arm, label = 3, False, "the thesis arm"
-        variants = tuple(plants or [ScaraParameters()])
+        variants = (ScaraParameters(),) if plants is None else check_plants(plants, nominal)
         traj = make_scenario(scenario or "thesis") if not isinstance(scenario, Trajectory) else scenario
     cost = cost or TrackingCost(error_scale=(1e-3,) * n)
     if len(cost.error_scale) != n:
@@ -284,7 +289,17 @@ def evaluate_gains(
     ``plants`` defaults to the nominal plant, ``nominal`` (the controller's model) to the
     thesis arm; with a generic arm as ``nominal`` see the module docstring (scenario default
     ``"sinusoid"``, else ``"thesis"``).
+
+    Raises
+    ------
+    ParameterError
+        If ``gains`` is not a :class:`FuzzyGains`, ``cost`` not a :class:`TrackingCost`, or
+        ``plants`` is empty or not of the nominal arm.
     """
+    if not isinstance(gains, FuzzyGains):
+        raise ParameterError(
+            f"gains must be a FuzzyGains (e.g. FuzzyGains.from_bandwidth()), got {type(gains).__name__}"
+        )
     setup = _setup(scenario, plants, nominal, duration, cost)
     cost, traj, variants = setup.cost, setup.trajectory, list(setup.variants)
     batch = rollouts(
@@ -421,9 +436,12 @@ def tune_gains(
     Raises
     ------
     ParameterError
-        If the budget buys less than two generations, for invalid bounds or popsize, plants
-        that are not of the nominal arm, or a ``duration`` that is not a positive whole number
-        of 1 ms control periods (``dt`` dividing the period).
+        If the budget buys less than two generations, for ``bounds`` that are not a
+        :class:`GainBounds` or hold invalid pairs, a ``cost`` that is not a :class:`TrackingCost`,
+        an invalid popsize, chunk_size, seed or threads, an ``executor`` that is not a
+        :class:`concurrent.futures.Executor`, no plants or plants that are not of the nominal
+        arm, or a ``duration`` that is not a positive whole number of 1 ms control periods
+        (``dt`` dividing the period). All are checked before the optimiser runs.
     MissingDependencyError
         Without SciPy.
     """
@@ -432,6 +450,12 @@ def tune_gains(
     except ImportError as e:
         raise MissingDependencyError("tune_gains needs SciPy: pip install 'scara-pin[tune]'") from e
     control_samples(duration, dt, Controller.period)  # a bad horizon fails here, not inside SciPy
+    executor, threads = check_executor(executor), check_threads(threads)
+    if bounds is not None and not isinstance(bounds, GainBounds):
+        raise ParameterError(
+            "bounds must be a GainBounds, e.g. GainBounds(omega=(10.0, 100.0), zeta=(0.7, 1.5)), "
+            f"or None for the default box; got {bounds!r}"
+        )
     setup = _setup(scenario, plants, nominal, duration, cost)
     cost, traj, variants, n = setup.cost, setup.trajectory, setup.variants, setup.joints
     if bounds is None:
