@@ -204,7 +204,7 @@ class ThesisTrajectory(Trajectory):
         Raises
         ------
         ParameterError
-            If a value overflows float64 (:func:`_finite_motion`).
+            If a desired value overflows float64 (huge amplitudes, rates or times).
         """
         ta = _times(t)
         A, w, b, c = (np.asarray(x) for x in (self.amplitude, self.omega, self.rate, self.offset))
@@ -328,7 +328,7 @@ class JointSinusoid(Trajectory):
         Raises
         ------
         ParameterError
-            If a value overflows float64 (:func:`_finite_motion`).
+            If a desired value overflows float64 (huge amplitudes, rates or times).
         """
         ta = _times(t)
         c, A, w = (np.asarray(x) for x in (self.center, self.amplitude, self.omega))
@@ -401,7 +401,7 @@ class CircleTrajectory(Trajectory):
         ------
         ParameterError
             If the circle passes through a singular configuration, or a value overflows
-            float64 (:func:`_finite_motion`).
+            float64 (huge times).
         """
         ta = _times(t)
         return _finite_motion(self.name, ta, lambda: self._joints(ta))
