@@ -138,7 +138,9 @@ def test_an_arm_that_moves_no_mass_is_refused_at_load(tmp_path: Path) -> None:
     body = "".join(f'<link name="l{i}"/>' for i in range(3)) + joint.format(1, 0) + joint.format(2, 1)
     urdf = tmp_path / "massless.urdf"
     urdf.write_text(f'<robot name="massless">{body}</robot>')
-    with pytest.raises(ModelStructureError, match=r"not positive definite: joints \['j1', 'j2'\] move no mass"):
+    with pytest.raises(
+        ModelStructureError, match=r"not positive definite: joints \['j1', 'j2'\] move no mass"
+    ):
         load_arm(urdf)
     assert load_arm(urdf, armature=0.01).nv == 2  # motor inertia alone can be simulated
 
@@ -148,7 +150,7 @@ def test_names_paths_and_the_thesis_arm() -> None:
     assert isinstance(scara_pin.load_robot(scara_pin.URDF_PATH), Robot)
     with pytest.raises(URDFNotFoundError, match="no robot named 'iiwa'"):
         load_arm("iiwa")
-    with pytest.raises(URDFNotFoundError, match="no robot named 'ur5x' .*; robots: ur3, ur5, ur10, panda"):
+    with pytest.raises(URDFNotFoundError, match=r"no robot named .ur5x. .*; robots: ur3, ur5, ur10, panda"):
         scara_pin.load_robot("ur5x")  # a misspelt name: the names it could have been
     with pytest.raises(ParameterError, match="thesis arm"):
         with_mass_scale(scara_pin.load_robot(), 1.1)

@@ -217,7 +217,7 @@ def _distinct_link_names(text: str, source: str) -> str:
         value = element.get(attr)
         if value in renamed:
             element.set(attr, renamed[value])
-    return etree.tostring(root, encoding="unicode")
+    return str(etree.tostring(root, encoding="unicode"))
 
 
 def _locked_configuration(

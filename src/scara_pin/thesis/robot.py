@@ -137,8 +137,10 @@ def load_robot(urdf_path: str | PathLike[str] | None = None, *, params: ScaraPar
         raise ParameterError(f"params must be a ScaraParameters, got {type(params).__name__}")
     if urdf_path is not None and not isinstance(urdf_path, (str, PathLike)):
         raise ParameterError(f"urdf_path must be a str or path-like, got {type(urdf_path).__name__}")
-    if isinstance(urdf_path, str) and params is None and (
-        urdf_path in ROBOTS or not (Path(urdf_path).suffix or Path(urdf_path).exists())
+    if (
+        isinstance(urdf_path, str)
+        and params is None
+        and (urdf_path in ROBOTS or not (Path(urdf_path).suffix or Path(urdf_path).exists()))
     ):
         return load_arm(urdf_path)  # a name; one that is not registered: load_arm lists the names
     path: Path | None = None
