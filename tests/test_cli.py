@@ -278,3 +278,36 @@ def test_validate_json_carries_units(capsys: pytest.CaptureFixture[str]) -> None
     report = json.loads(capsys.readouterr().out)
     assert set(report["units"]["cross_check"]) == set(report["cross_check"]["corrected_max_abs_error"])
     assert "relative" in report["units"]["check_model"] and "0-based" in report["units"]["entries"]
+
+
+def test_reading_is_refused_for_a_controller_without_it(capsys: pytest.CaptureFixture[str]) -> None:
+    for controller in ("pid", "ct-pd", "fuzzy-pd", "fuzzy-ct-i"):
+        assert main(["track", "--controller", controller, "--reading", "degrees", "--duration", "0.01"]) == 2
+        err = capsys.readouterr().err
+        assert (
+            f"--reading is how fuzzy-ct reads its FLC; --controller {controller} has no such reading" in err
+        )
+    # with --compare it is the compared fuzzy-ct run's
+    args = ["track", "--reading", "velocity", "--duration", "0.2", "--json"]
+    assert main([*args, "--controller", "pid", "--compare"]) == 0
+    compared = json.loads(capsys.readouterr().out)["comparison"][0]
+    assert main(args) == 0
+    alone = json.loads(capsys.readouterr().out)
+    assert main(["track", "--duration", "0.2", "--json"]) == 0
+    default = json.loads(capsys.readouterr().out)
+    assert compared["controller"] == "fuzzy-ct" and compared["joints"] == alone["joints"]
+    assert alone["joints"] != default["joints"]  # the reading changed the run
+
+
+@pytest.mark.parametrize(("option", "value"), [("--speed", "2"), ("--port", "7001"), ("--wait", "0")])
+def test_play_html_refuses_the_live_playback_options(
+    tmp_path: Path, short_result: object, option: str, value: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from scara_pin.sim.result import SimulationResult
+
+    assert isinstance(short_result, SimulationResult)
+    saved, page = short_result.save(tmp_path / "run.npz"), tmp_path / "run.html"
+    assert main(["play", str(saved), "--html", str(page), option, value]) == 2
+    err = capsys.readouterr().err
+    assert f"{option} " in err and "live playback" in err and "drop --html" in err
+    assert not page.exists()

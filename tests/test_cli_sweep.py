@@ -113,6 +113,7 @@ def test_workers_and_a_local_dask_cluster_give_the_same_table(tmp_path: Path, sp
         (["sweep", "{spec}", "--workers", "0"], "--workers must be an integer >= 1"),
         (["tune", "--budget", "10"], "buys less than two generations"),
         (["tune", "--payload", "-1"], "--payload -1: every payload must be >= 0 kg"),
+        (["tune", "--payload", "nan"], "--payload nan: every payload must be >= 0 kg"),
         # a bad horizon used to surface inside SciPy as an internal error (exit 3)
         (["tune", "--duration", "0", "--budget", "300"], "duration must be a positive number of seconds"),
         (["tune", "--duration", "nan", "--budget", "300"], "got nan"),
@@ -154,3 +155,19 @@ def test_tune_prints_a_gain_set_that_a_sweep_spec_accepts(tmp_path: Path) -> Non
     assert [tuned[g] for g in ("G1", "G3", "G5")] == res["gains"]["error"]
     after = max(j["max_abs_position_error"] for j in res["after"]["metrics"][0]["joints"])
     assert table["max_error"][1] == after  # the sweep reruns the tuned rollout to the bit
+
+
+@pytest.mark.parametrize("option", ["--out", "--store"])
+def test_sweep_outputs_need_an_existing_folder_as_track_s(
+    tmp_path: Path, spec_file: Path, option: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from scara_pin.cli.main import main
+
+    missing = tmp_path / "missing"
+    path = missing / ("t.csv" if option == "--out" else "store")
+    assert main(["sweep", str(spec_file), option, str(path), "--no-progress"]) == 2
+    assert f"{option} {path}: folder '{missing}' does not exist; create it first" in capsys.readouterr().err
+    assert not missing.exists()  # nothing was created, nothing ran
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    assert "(.csv or .parquet; its folder must exist)" in " ".join(capsys.readouterr().out.split())

@@ -17,6 +17,7 @@ from typing import Any
 from ..core.exceptions import ParameterError
 from ..core.json_output import finite_json
 from ..sim.trajectory import ARM_AMPLITUDE, ARM_FREQUENCY, ARM_MOTIONS
+from .checks import _number, _refuse
 
 __all__ = ["add_commands", "add_track_options", "track_arm"]
 
@@ -49,21 +50,22 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
         "any arm",
         "run a generic arm instead of the thesis arm (the thesis options --reading, --scenario and "
         "--plot do not apply; --html writes its playback; --payload KG sits at --frame, default the "
-        "arm's last link)",
+        "arm's last link). These options apply to --robot/--urdf only; --frequency not to --motion "
+        "p2p; --frame only with --motion circle, --payload or --html",
     )
     group.add_argument("--robot", choices=tuple(ROBOTS), help="a named arm (see `scara-pin robots`)")
     group.add_argument("--urdf", metavar="PATH", help="any fixed-base arm's URDF")
     group.add_argument("--motion", choices=MOTIONS, default="sinusoid", help="desired joint motion")
     group.add_argument(
         "--amplitude",
-        type=float,
+        type=_number("the motion amplitude", "rad or m"),
         default=ARM_AMPLITUDE,
         metavar="RAD",
-        help="amplitude (or p2p step) per joint [rad or m]; circle radius [m]",
+        help="amplitude (or p2p step) per joint [rad or m]; circle radius [m], > 0",
     )
     group.add_argument(
         "--frequency",
-        type=float,
+        type=_number("the motion frequency", "rad/s"),
         default=ARM_FREQUENCY,
         metavar="RAD/S",
         help="sinusoid or circle frequency [rad/s]",
@@ -71,10 +73,10 @@ def add_track_options(trk: argparse.ArgumentParser) -> None:
     group.add_argument("--frame", help="the frame that runs --motion circle (default: the arm's last link)")
     group.add_argument(
         "--omega",
-        type=float,
+        type=_number("the closed-loop bandwidth", "rad/s", low=0.0, strict=True),
         default=None,
         metavar="RAD/S",
-        help="closed-loop bandwidth of fuzzy-ct / ct-pd [rad/s] (default: the controller's, 25 rad/s)",
+        help="closed-loop bandwidth of fuzzy-ct / ct-pd [rad/s], > 0 (default: the controller's, 25 rad/s)",
     )
 
 
@@ -96,29 +98,27 @@ def _robots(args: argparse.Namespace) -> int:
     return 0
 
 
-def _arm_controller(name: str, nominal: Any, args: argparse.Namespace, fis: Any) -> Any:
-    from ..control.controllers import ComputedTorquePD, FuzzyComputedTorque, FuzzyGains
-    from ..control.factory import ARM_CONTROLLERS, make_controller
+_BANDWIDTH_CONTROLLERS = ("fuzzy-ct", "ct-pd")
+"""The controllers of an arm whose gains ``--omega`` sets."""
 
-    if name not in ARM_CONTROLLERS:
-        raise ParameterError(
-            f"--controller {name} is for the thesis arm; for an arm use {', '.join(ARM_CONTROLLERS)}"
-        )
+
+def _arm_controller(name: str, nominal: Any, args: argparse.Namespace, fis: Any) -> Any:
+    """Build controller ``name`` of ``nominal`` (``fis`` for the fuzzy ones; ``--omega`` checked before)."""
+    from ..control.controllers import ComputedTorquePD, FuzzyComputedTorque, FuzzyGains
+    from ..control.factory import FUZZY_CONTROLLERS, make_controller
+
+    fis = fis if name in FUZZY_CONTROLLERS else None  # --compare runs pid and ct-pd too
     if args.omega is None:
         return make_controller(name, nominal, fis=fis)
-    if not args.omega > 0.0:
-        raise ParameterError(f"--omega must be a positive bandwidth [rad/s], got {args.omega}")
     if name == "fuzzy-ct":
         gains = FuzzyGains.from_bandwidth(omega=args.omega, fis=fis, joints=nominal.nv)
         return FuzzyComputedTorque(nominal, gains, fis=fis)
-    if name == "ct-pd":
-        return ComputedTorquePD(nominal, kp=args.omega**2, kd=2.0 * args.omega)
-    raise ParameterError("--omega applies to fuzzy-ct and ct-pd")
+    return ComputedTorquePD(nominal, kp=args.omega**2, kd=2.0 * args.omega)  # ct-pd
 
 
 def track_arm(args: argparse.Namespace) -> int:
     """Run ``scara-pin track --robot NAME | --urdf PATH`` (see the module docstring)."""
-    from ..control.factory import ARM_CONTROLLERS
+    from ..control.factory import ARM_CONTROLLERS, FUZZY_CONTROLLERS
     from ..model.arms import arm_variant, load_arm
     from ..report.tables import comparison_table, joint_units, metric_table, metrics_json
     from ..sim.metrics import tracking_metrics
@@ -127,12 +127,48 @@ def track_arm(args: argparse.Namespace) -> int:
 
     if args.robot and args.urdf:
         raise ParameterError("give --robot NAME or --urdf PATH, not both")
-    for option, value, default in (
-        ("--reading", args.reading, "acceleration"),
-        ("--scenario", args.scenario, "thesis"),
-    ):
-        if value != default:
-            raise ParameterError(f"{option} is a thesis-arm option; with --robot/--urdf use --motion")
+    _refuse(
+        args,
+        ("--reading",),
+        "is a thesis-arm option (how its fuzzy-ct reads the thesis FLC); drop it with --robot/--urdf",
+    )
+    _refuse(
+        args,
+        ("--scenario",),
+        f"is a thesis-arm option (the thesis's motions); with --robot/--urdf use --motion "
+        f"({', '.join(MOTIONS)})",
+    )
+    if args.motion == "p2p":
+        _refuse(
+            args,
+            ("--frequency",),
+            "applies to --motion sinusoid and circle; p2p is a 2 s quintic move by --amplitude: drop it",
+        )
+    if args.motion != "circle" and not args.payload and not args.html:
+        _refuse(
+            args,
+            ("--frame",),
+            "names the frame of --motion circle, of --payload and of the --html path; this run has "
+            "none of them: drop it",
+        )
+    if args.motion == "circle" and not args.amplitude > 0.0:
+        raise ParameterError(
+            f"--amplitude {args.amplitude:g} is the radius of --motion circle: give a radius > 0 [m]"
+        )
+    if args.controller not in ARM_CONTROLLERS:
+        arms = ", ".join(ARM_CONTROLLERS)
+        raise ParameterError(f"--controller {args.controller} is for the thesis arm; for an arm use {arms}")
+    if args.fis is not None and args.controller not in FUZZY_CONTROLLERS:
+        fuzzy = ", ".join(c for c in ARM_CONTROLLERS if c in FUZZY_CONTROLLERS)
+        raise ParameterError(f"--fis needs a fuzzy --controller ({fuzzy})")
+    names = [args.controller] + ([c for c in ARM_CONTROLLERS if c != args.controller] if args.compare else [])
+    others = [n for n in names if n not in _BANDWIDTH_CONTROLLERS]
+    if args.omega is not None and others:
+        instead = "drop --compare" if args.compare else "use --controller fuzzy-ct or ct-pd"
+        raise ParameterError(
+            f"--omega sets the bandwidth of {' and '.join(_BANDWIDTH_CONTROLLERS)}; {', '.join(others)} "
+            f"{'have' if len(others) > 1 else 'has'} none: drop --omega, or {instead}"
+        )
     if args.plot or args.html:
         from .checks import _output
 
@@ -156,7 +192,6 @@ def track_arm(args: argparse.Namespace) -> int:
     from .checks import _check_static_load
 
     _check_static_load(plant, trajectory, args)
-    names = [args.controller] + ([c for c in ARM_CONTROLLERS if c != args.controller] if args.compare else [])
     runs = []
     for name in names:
         result = simulate(

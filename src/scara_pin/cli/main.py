@@ -20,7 +20,7 @@ import argparse
 import math
 import sys
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +31,7 @@ from ..core.json_output import finite_json
 from .arm import add_commands as add_arm_commands
 from .arm import add_track_options, track_arm
 from .audit import add_command as add_audit_command
-from .checks import _check_static_load, _output
+from .checks import _check_static_load, _Given, _integer, _number, _output, _refuse
 from .sweep import add_commands
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_FAILED", "EXIT_INTERNAL", "EXIT_OK", "REPORT_TO", "main"]
@@ -63,48 +63,8 @@ class _Parser(argparse.ArgumentParser):
         kwargs.setdefault("formatter_class", _Formatter)
         kwargs.setdefault("epilog", EXIT_CODES)
         super().__init__(*args, **kwargs)
-
-
-def _number(
-    what: str, unit: str, *, low: float | None = None, high: float | None = None, strict: bool = False
-) -> Callable[[str], float]:
-    """Return an argparse type: a finite number within [low, high] (``strict``: above ``low``)."""
-    rng = " and ".join(
-        r
-        for r in (
-            None if low is None else f"{'>' if strict else '>='} {low:g}",
-            None if high is None else f"<= {high:g}",
-        )
-        if r
-    )
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number; give {what} in [{unit}]") from None
-        low_bad = low is not None and (value <= low if strict else value < low)
-        if value != value or abs(value) == float("inf") or low_bad or (high is not None and value > high):
-            raise argparse.ArgumentTypeError(f"{text} is out of range: {what} must be {rng} [{unit}]")
-        return value
-
-    return parse
-
-
-def _integer(what: str, low: int, high: int | None = None) -> Callable[[str], int]:
-    """Return an argparse type: an integer within [low, high]."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not an integer ({what})") from None
-        if value < low or (high is not None and value > high):
-            top = f" and <= {high}" if high is not None else ""
-            raise argparse.ArgumentTypeError(f"{value} is out of range: {what} must be >= {low}{top}")
-        return value
-
-    return parse
+        for name in (None, "store"):  # every stored option records whether it was typed
+            self.register("action", name, _Given)
 
 
 def _plot_formats() -> list[str]:
@@ -238,6 +198,18 @@ def _track(args: argparse.Namespace) -> int:
 
     if args.robot or args.urdf:
         return track_arm(args)
+    _refuse(
+        args,
+        ("--motion", "--amplitude", "--frequency", "--frame"),
+        "is an option of a --robot/--urdf arm (its motion around home); the thesis arm follows "
+        "--scenario thesis, circle or p2p: drop it, or give --robot NAME or --urdf PATH",
+    )
+    _refuse(
+        args,
+        ("--omega",),
+        "sets the bandwidth of a --robot/--urdf arm's loop; the thesis arm runs its hand-set gains "
+        "G1-G9: drop it (to change them: `scara-pin tune`, or omega in a sweep spec)",
+    )
     if args.plot:
         _output("--plot", args.plot, _plot_formats(), "a figure")
     if args.html:
@@ -246,8 +218,15 @@ def _track(args: argparse.Namespace) -> int:
         _output("--save", args.save, (".npz",), "a result")
     if args.fis is not None and args.controller not in FUZZY_CONTROLLERS:
         raise ParameterError(f"--fis needs a fuzzy --controller ({', '.join(FUZZY_CONTROLLERS)})")
-    if args.fis is not None and args.reading != "acceleration":
-        raise ParameterError("--reading applies to the thesis FIS; drop it with --fis FILE")
+    if args.fis is not None:
+        _refuse(args, ("--reading",), "applies to the thesis FIS; drop it with --fis FILE")
+    if args.controller != "fuzzy-ct" and not args.compare:
+        _refuse(
+            args,
+            ("--reading",),
+            f"is how fuzzy-ct reads its FLC; --controller {args.controller} has no such reading: drop "
+            "it, or use --controller fuzzy-ct (or --compare, whose fuzzy-ct run takes it)",
+        )
     make_controller = _controller_factory(args)
     nominal, plant = _plant(args)
     trajectory = scenario(args.scenario, nominal.params)
@@ -314,18 +293,34 @@ def _play(args: argparse.Namespace) -> int:
                 )
     if args.html:
         _output("--html", args.html, (".html", ".htm"), "the animation")
+        _refuse(
+            args,
+            ("--speed",),
+            "sets the rate of live playback; the --html page plays at 1x (change it in the page: Open "
+            "Controls > Animations > timeScale): drop --speed, or drop --html to play live",
+        )
+        _refuse(
+            args,
+            ("--port", "--wait"),
+            "applies to live playback (a server on 127.0.0.1); --html writes a file: drop it, or drop --html",
+        )
     if not (math.isfinite(args.wait) and args.wait >= 0.0):
         raise ParameterError(f"--wait must be a finite number of seconds >= 0, got {args.wait}")
     if not (math.isfinite(args.speed) and args.speed > 0.0):
         raise ParameterError(f"--speed must be a finite factor > 0, got {args.speed}")
     result = SimulationResult.load(args.result)
     arm = args.robot or args.arm_urdf
-    if arm is None and args.urdf is None:  # a result of a named arm says which (never its stored path)
-        plant = result.metadata.get("plant")
-        stored = plant.get("name") if isinstance(plant, dict) else None
-        if isinstance(stored, str) and stored in ROBOTS:
-            arm = stored
-            print(f"the result is of the arm '{stored}' (its metadata): drawing that arm", file=sys.stderr)
+    plant = result.metadata.get("plant")
+    stored = plant.get("name") if isinstance(plant, dict) else None
+    named = stored if isinstance(stored, str) and stored in ROBOTS else None  # a result of a named arm
+    if args.robot and named and args.robot != named:  # the same joint names (ur3, ur5, ur10) pass below
+        raise ParameterError(
+            f"--robot {args.robot}: the result is of the arm '{named}' (its metadata); give --robot "
+            f"{named}, or drop --robot to draw the arm the result names"
+        )
+    if arm is None and args.urdf is None and named:  # it says which arm (never its stored path)
+        arm = named
+        print(f"the result is of the arm '{named}' (its metadata): drawing that arm", file=sys.stderr)
     if arm is not None:
         robot = load_arm(arm)
     else:
@@ -391,7 +386,8 @@ def _parser() -> argparse.ArgumentParser:
         "desired motion under a control law, then print the per-joint errors with their units "
         "beside the thesis's 0.012 (a number without unit in the thesis; compared per joint in "
         "rad or m). --payload and --mass-error change the plant only; the controller keeps the "
-        "nominal model. Outputs (--plot, --html, --save) are checked before the run; a plant whose "
+        "nominal model. Outputs (--plot, --html, --save) are checked before the run (their folder must "
+        "exist: none is created); a plant whose "
         "gravity load exceeds an effort limit is refused before the run (exit 2).",
     )
     trk.add_argument("--controller", choices=CONTROLLERS, default="fuzzy-ct", help="control law")
@@ -404,7 +400,8 @@ def _parser() -> argparse.ArgumentParser:
         "--reading",
         choices=READINGS,
         default="acceleration",
-        help="how fuzzy-ct reads the FLC output / inputs (scara_pin.control.readings)",
+        help="how fuzzy-ct reads the FLC output / inputs (scara_pin.control.readings); fuzzy-ct only "
+        "(with --compare: its run), not with --fis",
     )
     trk.add_argument(
         "--scenario", choices=("thesis", "circle", "p2p"), default="thesis", help="desired motion"
@@ -468,26 +465,28 @@ def _parser() -> argparse.ArgumentParser:
     )
     ply.add_argument("result", metavar="RESULT.npz", help="a result saved by `scara-pin track --save`")
     ply.add_argument(
-        "--html", metavar="OUT.html", help="write a standalone animation instead of serving it live"
+        "--html",
+        metavar="OUT.html",
+        help="write a standalone animation instead of serving it live (plays at 1x; its folder must exist)",
     )
     ply.add_argument(
         "--speed",
         type=_number("the playback speed", "-", low=0.0, strict=True),
         default=1.0,
-        help="playback speed factor [-], > 0",
+        help="live playback speed factor [-], > 0 (not with --html)",
     )
     ply.add_argument(
         "--port",
         type=_integer("--port", 1, 65535),
         default=None,
-        help="HTTP port on 127.0.0.1, 1-65535 (default: first free from 7000)",
+        help="HTTP port on 127.0.0.1, 1-65535 (default: first free from 7000; not with --html)",
     )
     ply.add_argument(
         "--wait",
         type=_number("the wait for a browser", "s", low=0.0),
         default=120.0,
         metavar="S",
-        help="seconds to wait for a browser [s], >= 0",
+        help="seconds to wait for a browser [s], >= 0 (not with --html)",
     )
     from ..model.arms import ROBOTS
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import math
 import multiprocessing
 import os
 import sys
@@ -27,6 +28,7 @@ from ..core.exceptions import MissingDependencyError, ParameterError
 from ..core.json_output import finite_json
 from ..core.limits import check_count
 from ..core.process_guard import end_with_parent, stop_workers
+from .checks import _folder, _output
 
 __all__ = ["add_commands"]
 
@@ -90,8 +92,12 @@ def _sweep(args: argparse.Namespace) -> int:
     from ..sweep.runner import load_spec, run_sweep
 
     spec = load_spec(args.spec, robot=args.robot, urdf=args.urdf)
-    if args.out and Path(args.out).suffix not in (".csv", ".parquet"):
-        raise ParameterError(f"--out {args.out}: give a .csv or .parquet file name")
+    if args.out:
+        if Path(args.out).suffix not in (".csv", ".parquet"):
+            raise ParameterError(f"--out {args.out}: give a .csv or .parquet file name")
+        _output("--out", args.out, (".csv", ".parquet"), "the table")
+    if args.store:
+        _folder("--store", args.store)  # the store folder itself is created, in an existing folder
     store = args.store or (f"{args.out}.store" if args.out else None)
     start = time.perf_counter()
     with _executor(args.scheduler, args.workers) as executor:
@@ -153,10 +159,12 @@ def _tune(args: argparse.Namespace) -> int:
 
     if args.robot and args.urdf:
         raise ParameterError("give --robot NAME or --urdf PATH, not both")
-    if min(args.payload) < 0:
-        raise ParameterError(f"--payload {min(args.payload):g}: every payload must be >= 0 kg")
-    if min(args.mass_error) <= -1:
-        raise ParameterError(f"--mass-error {min(args.mass_error):g}: every mass error must be > -1")
+    for payload in args.payload:
+        if not (math.isfinite(payload) and payload >= 0):
+            raise ParameterError(f"--payload {payload:g}: every payload must be >= 0 kg")
+    for error in args.mass_error:
+        if not (math.isfinite(error) and error > -1):
+            raise ParameterError(f"--mass-error {error:g}: every mass error must be > -1")
     variants = [(p, e) for p in args.payload for e in args.mass_error]
     nominal: Any = None
     if args.robot or args.urdf:
@@ -290,10 +298,14 @@ def add_commands(sub: Any) -> None:
     arm_options(swp)
     executors(swp)
     swp.add_argument(
-        "--out", metavar="FILE", help="write the table (.csv or .parquet); default: CSV on stdout"
+        "--out",
+        metavar="FILE",
+        help="write the table (.csv or .parquet; its folder must exist); default: CSV on stdout",
     )
     swp.add_argument(
-        "--store", metavar="DIR", help="keep finished chunks to resume (default FILE.store with --out)"
+        "--store",
+        metavar="DIR",
+        help="keep finished chunks to resume (default FILE.store with --out); created in an existing folder",
     )
     swp.add_argument("--no-progress", action="store_true", help="no progress bar (shown on a TTY only)")
     swp.set_defaults(func=_sweep)
