@@ -171,3 +171,23 @@ def test_sweep_outputs_need_an_existing_folder_as_track_s(
     with pytest.raises(SystemExit):
         main(["sweep", "--help"])
     assert "(.csv or .parquet; its folder must exist)" in " ".join(capsys.readouterr().out.split())
+
+
+@pytest.mark.parametrize(
+    ("table", "message"),
+    [
+        ("[grid]\npayload = [0.5, -0.5]", "grid.payload: payload must be a mass [kg] >= 0, got -0.5"),
+        ("[grid]\nmass_error = [-1.0]", "grid.mass_error: mass_error must be > -1"),
+        ("[sample]\nn = 4\npayload = {uniform = [-0.5, 1.0]}", "sample.payload: payload must be a mass"),
+        ("[sample]\nn = 50\npayload = {normal = [0.2, 0.2]}", "sample.payload: normal(0.2, 0.2) draws"),
+    ],
+)
+def test_sweep_refuses_a_negative_payload_or_a_mass_error_of_minus_one(
+    tmp_path: Path, table: str, message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from scara_pin.cli.main import main
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(f"[sweep]\nduration = 0.05\n{table}\n")
+    assert main(["sweep", str(spec), "--no-progress"]) == 2
+    assert message in capsys.readouterr().err

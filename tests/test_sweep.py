@@ -279,8 +279,8 @@ def test_store_refuses_another_spec_and_foreign_directories(tmp_path: Path) -> N
 
 # ---- failures --------------------------------------------------------------------------------
 
-FAILING = SweepSpec({"payload": [0.0, 0.5, -5.0, 1.0]}, duration=0.2, chunk_size=1)
-"""Row 2 asks for m3 = 1 kg - 5 kg: the worker raises, the other rows finish."""
+FAILING = SweepSpec({"m3": [1.0, 1.5, -4.0, 2.0]}, duration=0.2, chunk_size=1)
+"""Row 2 asks for m3 = -4 kg: the worker raises, the other rows finish."""
 
 
 @pytest.mark.parametrize("where", ["in-process", "dask"])
@@ -291,12 +291,12 @@ def test_a_failing_row_is_named_with_its_inputs_and_finished_rows_are_kept(
     store = tmp_path / "store"
     with pytest.raises(SweepError) as err:
         run_sweep(FAILING, executor=executor, store=store, progress=False)
-    assert err.value.rows == (2,) and err.value.inputs == ({"payload": -5.0},)
+    assert err.value.rows == (2,) and err.value.inputs == ({"m3": -4.0},)
     text = str(err.value)
-    assert "row 2 (payload=-5.0): ParameterError: ScaraParameters.m3 must be > 0" in text
+    assert "row 2 (m3=-4.0): ParameterError: ScaraParameters.m3 must be > 0" in text
     assert "3 finished; they are kept in the store" in text
     kept = read_store(store)
-    assert kept["row"].tolist() == [0, 1, 3] and kept["payload"].tolist() == [0.0, 0.5, 1.0]
+    assert kept["row"].tolist() == [0, 1, 3] and kept["m3"].tolist() == [1.0, 1.5, 2.0]
 
 
 def test_a_lost_worker_is_reported_and_the_sweep_resumes(tmp_path: Path) -> None:

@@ -3,8 +3,8 @@
 Plant of the thesis arm (applied in this order to ``ScaraParameters()``):
 
 - ``m1``, ``m2``, ``m3``: absolute masses in [kg];
-- ``mass_error``: link masses m1, m2 scaled by 1 + value (:meth:`ScaraParameters.with_mass_error`);
-- ``payload``: [kg] added to m3 (:meth:`ScaraParameters.with_payload`);
+- ``mass_error`` (> -1): link masses m1, m2 scaled by 1 + value (:meth:`ScaraParameters.with_mass_error`);
+- ``payload`` (>= 0): [kg] added to m3 (:meth:`ScaraParameters.with_payload`);
 - ``viscous_scale``, ``coulomb_scale``: factors on the viscous / dry friction of every joint.
 
 Plant of a generic arm (a spec with ``robot`` or ``urdf``; :func:`scara_pin.model.arms.arm_variant`,
@@ -31,6 +31,8 @@ for a generic arm one of ``sinusoid``, ``p2p``, ``circle`` (:func:`scara_pin.sim
 Random distributions: ``("uniform", lo, hi)``, ``("loguniform", lo, hi)``,
 ``("normal", mean, std)``, ``("choice", v1, v2, ...)`` (in TOML ``{uniform = [lo, hi]}``, ...),
 drawn with ``numpy.random.default_rng(seed)`` in declaration order, once, in the parent process.
+A ``payload`` or ``mass_error`` out of its range (a grid value, a distribution's bound, a draw of
+a normal distribution) is refused when the spec is built, as ``scara-pin track`` refuses it.
 """
 
 from __future__ import annotations
@@ -122,6 +124,21 @@ BANDWIDTH_DEFAULTS: dict[str, Any] = {
 """Defaults of :meth:`FuzzyGains.from_bandwidth` (the hand-set gains), for unset bandwidth variables."""
 
 
+_RANGES: dict[str, tuple[float, bool, str]] = {
+    "payload": (0.0, False, "a mass [kg] >= 0"),
+    "mass_error": (-1.0, True, "> -1 (the masses are scaled by 1 + value)"),
+}
+"""Variables with a range: (bound, strict, rule), as ``scara-pin track --payload / --mass-error``."""
+
+
+def _out_of_range(name: str, v: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Return where the values ``v`` of variable ``name`` leave its range (:data:`_RANGES`)."""
+    if name not in _RANGES:
+        return np.zeros(v.shape, dtype=bool)
+    low, strict, _ = _RANGES[name]
+    return v <= low if strict else v < low
+
+
 def check_name(name: object, where: str) -> str:
     """Return ``name`` if it is a variable, else raise :class:`SweepSpecError` (with a suggestion).
 
@@ -136,13 +153,15 @@ def check_name(name: object, where: str) -> str:
 
 
 def check_value(name: str, v: object, where: str) -> Value:
-    """Return ``v`` as a value of variable ``name``: a finite float, or a string for names."""
+    """Return ``v`` as a value of variable ``name``: a finite float in its range, or a string for names."""
     if name in CATEGORICAL_VARIABLES:
         if not isinstance(v, str):
             raise SweepSpecError(f"{where}: {name} values are names (strings), got {v!r}")
         return v
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise SweepSpecError(f"{where}: {name} values must be finite numbers, got {v!r}")
+    if _out_of_range(name, np.asarray(float(v))):
+        raise SweepSpecError(f"{where}: {name} must be {_RANGES[name][2]}, got {v!r}")
     return float(v)
 
 
@@ -208,6 +227,15 @@ class Sample:
         check_limit("sample_size", self.n, f"sample.n = {self.n}")
         object.__setattr__(self, "seed", check_int(seed, "sample.seed", 0))
         object.__setattr__(self, "distributions", norm)
+        unbounded = [(name, p) for name, kind, p in norm if kind == "normal" and name in _RANGES]
+        drawn = self.draw() if unbounded else {}  # the draws of a normal distribution must stay in range
+        for name, p in unbounded:
+            bad = drawn[name][_out_of_range(name, drawn[name])]
+            if bad.size:
+                raise SweepSpecError(
+                    f"sample.{name}: normal({p[0]}, {p[1]}) draws {len(bad)} of {self.n} values out of "
+                    f"range, e.g. {bad[0]:g} ({name} must be {_RANGES[name][2]}); narrow it or use uniform"
+                )
 
     def draw(self) -> Columns:
         """Return the sampled columns, each ``(n,)`` (float64, or str for names)."""
