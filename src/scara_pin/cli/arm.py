@@ -17,7 +17,7 @@ from typing import Any
 from ..core.exceptions import ParameterError
 from ..core.json_output import finite_json
 from ..sim.trajectory import ARM_AMPLITUDE, ARM_FREQUENCY, ARM_MOTIONS
-from .checks import _number, _refuse
+from .checks import _check_static_load, _number, _output, _refuse
 
 __all__ = ["add_commands", "add_track_options", "track_arm"]
 
@@ -151,7 +151,7 @@ def track_arm(args: argparse.Namespace) -> int:
             "names the frame of --motion circle, of --payload and of the --html path; this run has "
             "none of them: drop it",
         )
-    if args.motion == "circle" and not args.amplitude > 0.0:
+    if args.motion == "circle" and args.amplitude <= 0.0:
         raise ParameterError(
             f"--amplitude {args.amplitude:g} is the radius of --motion circle: give a radius > 0 [m]"
         )
@@ -170,14 +170,10 @@ def track_arm(args: argparse.Namespace) -> int:
             f"{'have' if len(others) > 1 else 'has'} none: drop --omega, or {instead}"
         )
     if args.plot or args.html:
-        from .checks import _output
-
         if args.plot:
             raise ParameterError("--plot shows the thesis arm; for an arm use --save, --json or --html")
         _output("--html", args.html, (".html", ".htm"), "the animation")
     if args.save:
-        from .checks import _output
-
         _output("--save", args.save, (".npz",), "a result")
     fis = None
     if args.fis is not None:
@@ -189,8 +185,6 @@ def track_arm(args: argparse.Namespace) -> int:
     trajectory = arm_motion(
         nominal, args.motion, args.amplitude, args.frequency, frame=args.frame, duration=args.duration
     )
-    from .checks import _check_static_load
-
     _check_static_load(plant, trajectory, args)
     runs = []
     for name in names:
