@@ -297,6 +297,9 @@ def test_reading_is_refused_for_a_controller_without_it(capsys: pytest.CaptureFi
     default = json.loads(capsys.readouterr().out)
     assert compared["controller"] == "fuzzy-ct" and compared["joints"] == alone["joints"]
     assert alone["joints"] != default["joints"]  # the reading changed the run
+    assert (alone["run"]["reading"], default["run"]["reading"]) == ("velocity", "acceleration")
+    assert main(["track", "--reading", "degrees", "--duration", "0.01"]) == 0
+    assert capsys.readouterr().out.startswith("fuzzy-ct (FLC inputs in degrees / mm) on the thesis scenario")
 
 
 @pytest.mark.parametrize(("option", "value"), [("--speed", "2"), ("--port", "7001"), ("--wait", "0")])

@@ -132,6 +132,8 @@ def _header(args: argparse.Namespace, plant: Any) -> dict[str, Any]:
     units = joint_units(plant)
     return {
         "controller": args.controller,
+        # how fuzzy-ct (the run's, or the compared one) reads its FLC; "acceleration" is the thesis's
+        "reading": None if args.fis is not None else args.reading,
         "scenario": args.scenario,
         "duration": {"value": args.duration, "unit": "s"},
         "dt": {"value": args.dt, "unit": "s"},
@@ -164,8 +166,15 @@ def _header_text(h: dict[str, Any]) -> str:
         if noise
         else "none"
     )
+    reading = ""  # the thesis's reading (acceleration) goes without saying
+    if h["controller"] == "fuzzy-ct" and h["reading"] not in (None, "acceleration"):
+        reading = (
+            " (FLC inputs in degrees / mm)"
+            if h["reading"] == "degrees"
+            else f" (FLC output read as a {h['reading']} correction)"
+        )
     return (
-        f"{h['controller']} on the {h['scenario']} scenario, {h['duration']['value']:g} s at "
+        f"{h['controller']}{reading} on the {h['scenario']} scenario, {h['duration']['value']:g} s at "
         f"dt = {h['dt']['value']:g} s\n"
         f"plant: payload {p['payload']['value']:g} kg on m3, link mass error {p['mass_error']['value']:+g} "
         f"(m1, m2 × {1 + p['mass_error']['value']:g}), sensor noise std {noise_text}\n"
