@@ -295,7 +295,7 @@ def test_reading_is_refused_for_a_controller_without_it(capsys: pytest.CaptureFi
     alone = json.loads(capsys.readouterr().out)
     assert main(["track", "--duration", "0.2", "--json"]) == 0
     default = json.loads(capsys.readouterr().out)
-    assert compared["controller"] == "fuzzy-ct" and compared["joints"] == alone["joints"]
+    assert compared["controller"] == "fuzzy-ct (velocity reading)" and compared["joints"] == alone["joints"]
     assert alone["joints"] != default["joints"]  # the reading changed the run
     assert (alone["run"]["reading"], default["run"]["reading"]) == ("velocity", "acceleration")
     assert main(["track", "--reading", "degrees", "--duration", "0.01"]) == 0

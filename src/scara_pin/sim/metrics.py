@@ -257,12 +257,15 @@ def tracking_metrics(
     if effort_limit is None:
         effort_limit = result.metadata.get("plant", {}).get("effort_limit", [np.inf] * n)
     meta = result.metadata
+    described = meta.get("controller", {})
+    reading = described.get("reading")  # fuzzy-ct under another reading of its FLC (control.readings)
+    controller = str(described.get("kind", "?")) + (f" ({reading} reading)" if reading else "")
     return TrackingMetrics.from_batch(
         acc.result(),
         0,
         joint_names=result.joint_names,
         effort_limit=effort_limit,
         scenario=str(meta.get("scenario", "?")),
-        controller=str(meta.get("controller", {}).get("kind", "?")),
+        controller=controller,
         steady_from=steady_from,
     )
