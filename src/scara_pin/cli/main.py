@@ -17,7 +17,6 @@ Every subcommand's ``--help`` states its defaults, units and exit codes.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import traceback
 from collections.abc import Sequence
@@ -313,10 +312,6 @@ def _play(args: argparse.Namespace) -> int:
             ("--port", "--wait"),
             "applies to live playback (a server on 127.0.0.1); --html writes a file: drop it, or drop --html",
         )
-    if not (math.isfinite(args.wait) and args.wait >= 0.0):
-        raise ParameterError(f"--wait must be a finite number of seconds >= 0, got {args.wait}")
-    if not (math.isfinite(args.speed) and args.speed > 0.0):
-        raise ParameterError(f"--speed must be a finite factor > 0, got {args.speed}")
     result = SimulationResult.load(args.result)
     arm = args.robot or args.arm_urdf
     plant = result.metadata.get("plant")
