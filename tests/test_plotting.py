@@ -30,7 +30,14 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 from numpy.typing import NDArray
 
-from scara_pin import MissingDependencyError, ParameterError, Robot, StateError
+from scara_pin import (
+    MissingDependencyError,
+    OutputPathError,
+    ParameterError,
+    ResultFileError,
+    Robot,
+    StateError,
+)
 from scara_pin.control.controllers import PID, FuzzyComputedTorque, FuzzyGains
 from scara_pin.control.factory import CONTROLLERS
 from scara_pin.fuzzy.tsk import TSKFis, thesis_fis
@@ -378,7 +385,9 @@ def fake_batch(values: Array, diverged: NDArray[np.bool_]) -> BatchResult:
     v = np.where(diverged[:, None], np.inf, values)
     steady = np.full(len(v), 9001)
     metrics = BatchMetrics(v, v, v, v, v, v, diverged.astype(bool), steady)  # bool flags, as simulate_batch's
-    return BatchResult(np.arange(0.0), None, None, None, None, None, None, metrics, ("j1", "j2", "j3"))
+    return BatchResult(
+        np.arange(0.0), None, None, None, None, None, None, metrics, ("joint1", "joint2", "joint3")
+    )
 
 
 def test_error_distribution_boxes_are_the_batch_metrics() -> None:
@@ -523,3 +532,86 @@ def test_the_figure_comparison_tells_another_run_apart(robot: Robot) -> None:
     assert _png_size(buffer.getvalue()) == (1040, 960)
     assert not _same_curves(buffer.getvalue(), committed)
     assert _same_curves(committed, committed)
+
+
+@pytest.mark.parametrize(
+    ("name", "dpi", "error", "message"),
+    [
+        (
+            "mf.xyz",
+            50,
+            OutputPathError,
+            r"a figure is a \.eps/.*\.png/.* file, not '\.xyz'; name it e.g. 'mf\.eps'",
+        ),
+        ("mf.png", "high", ParameterError, "dpi must be a finite number > 0, got 'high'"),
+        ("mf.png", np.nan, ParameterError, "dpi must be a finite number > 0, got nan"),
+        (
+            "mf.png",
+            10**4,
+            ParameterError,
+            r"dpi 10000: a 130000 × 38000 pixel image exceeds 134217728 pixels",
+        ),
+    ],
+)
+def test_save_figure_refuses_before_drawing(
+    fis: TSKFis, tmp_path: Path, name: str, dpi: Any, error: type[Exception], message: str
+) -> None:
+    """v0.1: matplotlib's ValueError (unknown format), TypeError (dpi "high") or a 5 GB canvas."""
+    with pytest.raises(error, match=message):
+        save_figure(plot_memberships(fis), tmp_path / name, dpi=dpi)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_save_figure_refuses_what_is_not_a_figure_or_a_path(fis: TSKFis, tmp_path: Path) -> None:
+    """v0.1: AttributeError ('str' object has no attribute 'savefig'), TypeError for a None path."""
+    with pytest.raises(ParameterError, match=r"fig must be a matplotlib Figure \(e\.g\. plot_tracking"):
+        save_figure("figure", tmp_path / "mf.png")  # type: ignore[arg-type]
+    with pytest.raises(OutputPathError, match="an output path must be a str or path-like, got NoneType"):
+        save_figure(plot_memberships(fis), None)  # type: ignore[arg-type]
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_figures_of_runs_refuse_what_is_not_a_run(short_result: SimulationResult) -> None:
+    """v0.1: AttributeError ('str' object has no attribute 't' / 'metadata' / 'items')."""
+    with pytest.raises(ParameterError, match=r"plot_tracking needs SimulationResults .*got str"):
+        plot_tracking("run.npz")  # type: ignore[arg-type]
+    with pytest.raises(
+        ParameterError, match="results must be a mapping label -> SimulationResult or a sequence"
+    ):
+        plot_comparison("run.npz")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match=r"plot_comparison needs SimulationResults .*got int"):
+        plot_comparison({"a": short_result, "b": 3})  # type: ignore[dict-item]
+    with pytest.raises(ParameterError, match="need a mapping label -> BatchResult"):
+        plot_error_distribution([fake_batch(np.ones((2, 3)), np.zeros(2, dtype=bool))])  # type: ignore[arg-type]
+    with pytest.raises(
+        ParameterError, match="batches must map labels to BatchResults, got a SimulationResult"
+    ):
+        plot_error_distribution({"a": short_result})  # type: ignore[dict-item]
+
+
+def _run_of(names: tuple[str, ...]) -> SimulationResult:
+    rng = np.random.default_rng(11)
+    t = np.linspace(0.0, 0.1, 20)
+    q = rng.normal(scale=0.01, size=(20, len(names)))
+    return SimulationResult(t, q, q, q, q, q, q, joint_names=names)
+
+
+def test_figures_refuse_runs_of_another_arm() -> None:
+    """v0.1: a Panda run drew 3 of its joints as the thesis arm's (joint 3 in [m]); 2 joints: IndexError."""
+    panda = tuple(f"panda_joint{i}" for i in range(1, 8))
+    with pytest.raises(
+        ParameterError, match=r"plot_tracking draws the 3 joints of the thesis arm; this run has 7"
+    ):
+        plot_tracking(_run_of(panda))
+    with pytest.raises(
+        ParameterError, match=r"plot_comparison draws the 3 joints .*this run has 2 \(\['a', 'b'\]\)"
+    ):
+        plot_comparison([_run_of(("a", "b"))])
+    with pytest.raises(
+        ResultFileError, match=r"the run is from a robot with joints \['a', 'b', 'c'\], not \['joint1'"
+    ):
+        plot_tracking(_run_of(("a", "b", "c")))
+    odd = fake_batch(np.ones((2, 3)), np.zeros(2, dtype=bool))
+    odd = replace(odd, joint_names=("a", "b", "c"))
+    with pytest.raises(ResultFileError, match="plot_error_distribution: the run is from a robot with joints"):
+        plot_error_distribution({"pid": odd})

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -16,7 +17,12 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from scara_pin.core.exceptions import LimitExceededError, OutputPathError, ResultFileError
+from scara_pin.core.exceptions import (
+    LimitExceededError,
+    OutputPathError,
+    ResultFileError,
+    ResultNotFoundError,
+)
 from scara_pin.core.limits import raised_limits
 from scara_pin.sim.result import SimulationResult, atomic_write_bytes
 
@@ -113,7 +119,11 @@ def test_bad_metadata_json(tmp_path: Path, metadata: str) -> None:
         ("q.npy", np.full((11, 3), "abc"), "q must be an array of real numbers: its dtype is <U3"),
         ("q.npy", np.zeros((11, 3), dtype=[("a", "f8")]), "q must be an array of real numbers"),
         ("q.npy", np.zeros((11, 3), dtype=complex), "its dtype is complex128"),  # was cast, dropping a part
-        ("format_version.npy", np.array(np.inf), "OverflowError"),
+        (
+            "format_version.npy",
+            np.array(np.inf),
+            "format_version. is a 0-D float64 array, not a 0-D array of integers",
+        ),
     ],
 )
 def test_foreign_arrays_are_a_result_file_error(
@@ -201,3 +211,68 @@ def test_killed_save_leaves_no_temp_after_the_next_save(tmp_path: Path) -> None:
     atomic_write_bytes(tmp_path / "third.bin", lambda fh: fh.write(b"x"))
     assert not list(tmp_path.glob(".*.tmp"))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["other.npz", "third.bin"]
+
+
+@pytest.mark.parametrize("name", ["run.txt", "run", "run.npz.png"])
+def test_save_refuses_another_suffix_than_npz(tmp_path: Path, name: str) -> None:
+    """v0.1: save("run.txt") wrote a zip archive named run.txt (the command line refuses it)."""
+    with pytest.raises(
+        OutputPathError, match=r"a result is a \.npz file, not '.*'; name it e.g. 'run.*\.npz'"
+    ):
+        _result().save(tmp_path / name)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unusable_paths_are_output_path_errors(tmp_path: Path) -> None:
+    """v0.1: a NUL character raised numpy's ValueError, an over-long name an OSError from pathlib."""
+    with pytest.raises(OutputPathError, match="cannot hold a NUL character"):
+        _result().save(f"{tmp_path}/a\x00b.npz")
+    with pytest.raises(OutputPathError, match="File name too long"):
+        _result().save(tmp_path / ("a" * 300 + ".npz"))
+    with pytest.raises(ResultNotFoundError, match=r"cannot read the result file .*File name too long"):
+        SimulationResult.load(tmp_path / ("a" * 300 + ".npz"))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_long_valid_name_is_written(tmp_path: Path) -> None:
+    """v0.1: the temporary file's name added about 25 bytes to the final one: 240-byte names failed."""
+    name = "é" * 120 + ".npz"  # 244 bytes: a valid name on every usual file system
+    path = _result().save(tmp_path / name)
+    assert SimulationResult.load(path) == _result()
+    assert [p.name for p in tmp_path.iterdir()] == [name]
+
+
+@pytest.mark.parametrize(
+    ("member", "value", "message"),
+    [
+        ("joint_names.npy", np.array([b"joint1", b"joint2", b"joint3"]), "'joint_names' is a 1-D |S6 array"),
+        (
+            "joint_names.npy",
+            np.array([1, 2, 3]),
+            "'joint_names' is a 1-D int64 array, not a 1-D array of str",
+        ),
+        ("format_version.npy", np.array(1.7), "'format_version' is a 0-D float64 array"),
+        ("format_version.npy", np.array(True), "'format_version' is a 0-D bool array"),
+        ("format_version.npy", np.array("1"), "'format_version' is a 0-D <U1 array"),
+        ("metadata.npy", np.array(b"{}"), "'metadata' is a 0-D |S2 array, not a 0-D array of str"),
+    ],
+)
+def test_hand_crafted_members_of_the_wrong_kind_are_refused(
+    tmp_path: Path, member: str, value: NDArray[Any], message: str
+) -> None:
+    """v0.1: a version 1.7 or True read as 1, bytes joint names loaded as "b'joint1'"."""
+    path = _result().save(tmp_path / "run.npz")
+    members = _members(path)
+    buf = io.BytesIO()
+    np.save(buf, value)
+    members[member] = buf.getvalue()
+    _rezip(path, members)
+    with pytest.raises(ResultFileError, match=re.escape(message)):
+        SimulationResult.load(path)
+
+
+def test_a_duration_that_overflows_is_refused() -> None:
+    """v0.1: t from -1e308 to 1.7e308 s gave duration inf, and Viewer.play looped for ever."""
+    z = np.zeros((3, 3))
+    with pytest.raises(ResultFileError, match="duration overflows float64"):
+        SimulationResult(np.array([-1e308, 0.0, 1.7e308]), z, z, z, z, z, z)

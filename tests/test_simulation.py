@@ -330,3 +330,12 @@ def test_batch_divergence_mark_or_raise(strong_plant: Robot) -> None:
     assert out.metrics.diverged.tolist() == [False, True]
     assert np.isinf(out.metrics.max_abs_position_error[1]).all()
     assert np.isfinite(out.metrics.max_abs_position_error[0]).all()
+
+
+def test_batch_result_index_must_be_one_of_its_robots(robot: Robot) -> None:
+    """v0.1: numpy's IndexError for result(5) or result("a") of a batch of 2."""
+    out = simulate_batch(robot, PID(), ThesisTrajectory(), 0.01, batch=2)
+    assert out.result(-1) == out.result(1)
+    for i in (2, -3, "a", 1.0, True):
+        with pytest.raises(ParameterError, match=r"robot index must be an integer in 0\.\.1 \(or -2\.\.-1\)"):
+            out.result(i)  # type: ignore[arg-type]

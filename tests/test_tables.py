@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from typing import Any
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from scara_pin.report.tables import (
     metrics_json,
     tuning_table,
 )
-from scara_pin.sim.metrics import REFERENCE_ERRORS, TrackingMetrics, tracking_metrics
+from scara_pin.sim.metrics import REFERENCE_ERRORS, BatchMetrics, TrackingMetrics, tracking_metrics
 from scara_pin.sim.result import SimulationResult
 
 
@@ -107,3 +108,82 @@ def test_an_empty_steady_window_reads_n_a_with_its_reason_never_nan(
         assert "(t ≥ 100 s)" in text
     full = tracking_metrics(short_result)
     assert "n/a" not in metric_table(full, units)
+
+
+def _diverged_metrics(robot: Robot) -> TrackingMetrics:
+    """The metrics of a row that simulate_batch(..., on_divergence="mark") flagged: errors inf."""
+    rows = np.array([[1e-3, 2e-3, 3e-4], [np.inf, np.inf, np.inf]])
+    metrics = BatchMetrics(rows, rows, rows, rows, rows, rows, np.array([False, True]), np.array([900, 900]))
+    return TrackingMetrics.from_batch(
+        metrics,
+        1,
+        joint_names=robot.joint_names,
+        effort_limit=robot.effort_limit,
+        scenario="thesis",
+        controller="pid",
+        steady_from=1.0,
+    )
+
+
+def test_a_diverged_run_reads_inf_and_says_it_diverged_not_n_a(robot: Robot) -> None:
+    """v0.1: a diverged row's inf steady error read "n/a: the run ends before its steady window"."""
+    m = _diverged_metrics(robot)
+    units = joint_units(robot)
+    for text in (
+        metric_table(m, units),
+        comparison_table([m], units),
+        comparison_table([m], units, published=False),
+    ):
+        assert "n/a" not in text
+        assert (
+            text.splitlines()[-1]
+            == "inf: the run diverged (its state ran away; simulate_batch(..., on_divergence='mark'))"
+        )
+        first = next(line for line in text.splitlines() if "joint1" in line)
+        assert first.split().count("inf") >= 3  # max|e|, steady max|e|, max|ė|
+    tuned = tuning_table([m], [m], units, omega=[1.0, 2.0, 3.0], zeta=[1.0] * 3, error_range=[0.1] * 3)
+    assert "n/a" not in tuned and tuned.splitlines()[-1] == "inf: a run diverged (its state ran away)"
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda u: metric_table("run", u), "need the TrackingMetrics of a run .*got str"),  # type: ignore[arg-type]
+        (lambda u: comparison_table(["run"], u), "need the TrackingMetrics of a run .*got str"),  # type: ignore[list-item]
+        (lambda u: metrics_json(None, u), "need the TrackingMetrics of a run .*got NoneType"),  # type: ignore[arg-type]
+        (
+            lambda u: joint_units("scara"),  # type: ignore[arg-type]
+            r"robot must be an Arm \(load_robot\(\) or load_arm\(...\)\), got str",
+        ),
+    ],
+)
+def test_wrong_argument_types_are_parameter_errors(robot: Robot, call: Any, message: str) -> None:
+    """v0.1: AttributeError ('str' object has no attribute 'joints')."""
+    with pytest.raises(ParameterError, match=message):
+        call(joint_units(robot))
+
+
+def test_units_must_be_joint_units(short_result: SimulationResult, robot: Robot) -> None:
+    m = tracking_metrics(short_result)
+    for units in ("rad", ["rad", "rad", "m"], 3):
+        with pytest.raises(
+            ParameterError, match=r"units must be a sequence of JointUnits \(joint_units\(robot\)\)"
+        ):
+            metric_table(m, units)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    ("omega", "message"),
+    [
+        ([1.0], r"omega must have shape \(..., 3\) \(one value per joint\), got shape \(1,\)"),
+        ("fast", "omega must be an array of real numbers, got str"),
+        ([1.0, np.nan, 2.0], "omega must be finite, found nan at index"),
+    ],
+)
+def test_tuning_table_refuses_design_values_not_one_per_joint(
+    short_result: SimulationResult, robot: Robot, omega: Any, message: str
+) -> None:
+    """v0.1: IndexError for one omega, ValueError "Unknown format code 'f'" for a str."""
+    m = tracking_metrics(short_result)
+    with pytest.raises(ParameterError, match="tuning_table: " + message):
+        tuning_table([m], [m], joint_units(robot), omega=omega, zeta=[1.0] * 3, error_range=[0.1] * 3)

@@ -26,6 +26,7 @@ import umsgpack
 
 import scara_pin
 from scara_pin.core.exceptions import (
+    OutputPathError,
     ParameterError,
     ResultFileError,
     ResultNotFoundError,
@@ -35,6 +36,7 @@ from scara_pin.core.exceptions import (
 from scara_pin.model.urdf_io import pinocchio_visual_model
 from scara_pin.sim.result import SimulationResult
 from scara_pin.thesis import closed_form
+from scara_pin.viz.meshcat_server import LoopbackServer
 from scara_pin.viz.visualization import (
     ACTUAL_PATH_COLOR,
     DESIRED_PATH_COLOR,
@@ -367,3 +369,99 @@ def test_interrupted_process_leaves_no_server(sig: signal.Signals) -> None:
         child.kill()
         child.wait()
     assert gone_within(pid, 5.0), f"meshcat server {pid} survived {sig.name} of its parent"
+
+
+# --- inputs refused up front ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("path", "message"),
+    [
+        (None, "an output path must be a str or path-like, got NoneType"),
+        (3, "an output path must be a str or path-like, got int"),
+        (b"run.html", "an output path must be a str or path-like, got bytes"),
+        ("run.png", r"a playback page is a \.html/\.htm file, not '\.png'; name it e\.g\. 'run\.html'"),
+        ("a\x00b.html", "a path cannot hold a NUL character"),
+        ("a" * 300 + ".html", "File name too long"),
+        (".", "it is a directory; give a file name"),
+    ],
+)
+def test_export_path_is_refused_before_the_page_is_built(
+    short_result: SimulationResult, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, path: Any, message: str
+) -> None:
+    """v0.1: TypeError from pathlib for None / 3 / bytes, ValueError for a NUL, OSError for a long
+    name, an HTML page named .png, and a directory found only after the whole page was built."""
+    import scara_pin.viz.visualization as visualization
+
+    def never(*args: object, **kwargs: object) -> str:
+        raise AssertionError("the page was built before the path was checked")
+
+    monkeypatch.setattr(visualization, "playback_html", never)
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(OutputPathError, match=message):
+        export_html(short_result, path)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("height", ["tall", -5, 0, math.inf, 300.5])
+def test_playback_cell_height_must_be_a_pixel_count(short_result: SimulationResult, height: Any) -> None:
+    """v0.1: ValueError / OverflowError from int(), and a negative height was written into the page."""
+    with pytest.raises(
+        ParameterError, match=f"height must be an integer >= 1, got {re.escape(repr(height))}"
+    ):
+        playback_cell(short_result, height=height)
+
+
+def test_title_must_be_a_str(short_result: SimulationResult) -> None:
+    """v0.1: AttributeError ('int' object has no attribute 'replace')."""
+    with pytest.raises(ParameterError, match="title must be a str, got int"):
+        playback_html(short_result, title=3)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("port", ["7000", 7000.0, True])
+def test_port_of_another_type_is_refused_before_a_server_starts(
+    port: Any, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """v0.1: TypeError for "7000"; 7000.0 and True started a server that exited with status 2."""
+
+    def no_process(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a server process was started")
+
+    monkeypatch.setattr(subprocess, "Popen", no_process)
+    with pytest.raises(
+        ViewerError, match=rf"port must be an integer in 1\.\.65535 or None .*got {re.escape(repr(port))}"
+    ):
+        LoopbackServer(port)
+
+
+@pytest.mark.parametrize("timeout", ["30", math.nan, 0.0, -1.0])
+def test_server_timeout_must_be_a_positive_time(timeout: Any, monkeypatch: pytest.MonkeyPatch) -> None:
+    """v0.1: TypeError ("x"), select's ValueError (NaN) after the server process had started."""
+
+    def no_process(*args: object, **kwargs: object) -> None:
+        raise AssertionError("a server process was started")
+
+    monkeypatch.setattr(subprocess, "Popen", no_process)
+    with pytest.raises(ParameterError, match="timeout must be a finite number of seconds > 0"):
+        LoopbackServer(timeout=timeout)
+
+
+def test_viewer_refuses_bad_inputs_and_a_slow_fps_ends_on_time(
+    viewer: Viewer, short_result: SimulationResult
+) -> None:
+    """v0.1: AttributeError for a non-result; fps=1e-300 raised OverflowError from time.sleep, and
+    fps=0.1 slept 10 s past the end of the run."""
+    with pytest.raises(ParameterError, match=r"result must be a SimulationResult .*got str"):
+        viewer.play("run.npz")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match=r"result must be a SimulationResult .*got NoneType"):
+        viewer.show_paths(None)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="height must be an integer >= 1, got 'tall'"):
+        viewer.jupyter_cell(height="tall")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="would replay for ever"):
+        viewer.play(short_result, speed=1e-320)
+    for fps in (0.1, 1e-300):
+        start = time.perf_counter()
+        viewer.play(short_result, speed=8.0, fps=fps)
+        wall = time.perf_counter() - start
+        assert short_result.duration / 8.0 <= wall < short_result.duration / 8.0 + 1.0
+        np.testing.assert_array_equal(viewer.q, short_result.q[-1])

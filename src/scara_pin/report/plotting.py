@@ -26,10 +26,10 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..core.arrays import as_joint_array
-from ..core.exceptions import MissingDependencyError, ParameterError
+from ..core.arrays import as_joint_array, is_finite_number
+from ..core.exceptions import MissingDependencyError, ParameterError, ResultFileError
 from ..sim.metrics import REFERENCE_ERRORS, STEADY_FROM, tracking_metrics
-from ..sim.result import SimulationResult, atomic_write_bytes
+from ..sim.result import SimulationResult, atomic_write_bytes, check_output_path
 from ..thesis.errata import ERRATA, EVIDENCE_Q, EVIDENCE_V
 from .tables import JointUnits, joint_units
 
@@ -84,15 +84,46 @@ def controller_color(name: str) -> str:
 
 
 @lru_cache(maxsize=1)
-def _shipped_units() -> tuple[JointUnits, ...]:
+def _shipped() -> tuple[tuple[JointUnits, ...], tuple[str, ...]]:
+    """Joint units and names of the shipped arm."""
     from ..thesis.robot import load_robot
 
-    return joint_units(load_robot())
+    robot = load_robot()
+    return joint_units(robot), robot.joint_names
 
 
 def _units(robot: Robot | None) -> tuple[JointUnits, ...]:
     """Joint units from ``robot``'s joint types (default: the shipped arm's)."""
-    return _shipped_units() if robot is None else joint_units(robot)
+    return _shipped()[0] if robot is None else joint_units(robot)
+
+
+def _three_joints(what: str, joint_names: Sequence[str], robot: Robot | None) -> None:
+    """Refuse runs that are not of ``robot`` (default: the shipped arm), or not of three joints.
+
+    The figures lay out the three joints of the thesis arm, labelled in ``robot``'s units: a
+    run of another arm would be drawn in part, or in the wrong units.
+    """
+    names = tuple(joint_names)
+    if len(names) != 3:
+        raise ParameterError(
+            f"{what} draws the 3 joints of the thesis arm; this run has {len(names)} ({list(names)})"
+        )
+    expected = _shipped()[1] if robot is None else tuple(robot.joint_names)
+    if names != expected:
+        raise ResultFileError(
+            f"{what}: the run is from a robot with joints {list(names)}, not {list(expected)} "
+            "(robot=...): pass the robot that produced it"
+        )
+
+
+def _check_results(what: str, results: Sequence[object], robot: Robot | None) -> None:
+    for r in results:
+        if not isinstance(r, SimulationResult):
+            raise ParameterError(
+                f"{what} needs SimulationResults (simulate(...) or SimulationResult.load), "
+                f"got {type(r).__name__}"
+            )
+        _three_joints(what, r.joint_names, robot)
 
 
 ErrorMetric = Literal["max_abs_position_error", "steady_max_abs_position_error", "rms_position_error"]
@@ -191,6 +222,7 @@ def plot_tracking(
     [s]. Errors are desired - actual. Desired curves are blue and actual red, as in the thesis.
     """
     units = _units(robot)
+    _check_results("plot_tracking", [result], robot)
     fig = _figure(figsize=(13, 12))
     axes = fig.subplots(5, 3, sharex=True)
     t = result.t
@@ -485,10 +517,17 @@ def plot_comparison(
     and scenarios. ``results`` is a mapping label -> result, or a sequence labelled by
     controller and scenario.
     """
-    labels, runs = _run_labels(results), list(results.values() if isinstance(results, Mapping) else results)
+    if isinstance(results, (str, SimulationResult)) or not isinstance(results, (Mapping, Sequence)):
+        raise ParameterError(
+            "results must be a mapping label -> SimulationResult or a sequence of them, "
+            f"got {type(results).__name__}"
+        )
+    runs = list(results.values() if isinstance(results, Mapping) else results)
     if not runs:
         raise ParameterError("plot_comparison needs at least one SimulationResult")
     units = _units(robot)
+    _check_results("plot_comparison", runs, robot)
+    labels = _run_labels(results)
     metrics = [tracking_metrics(r) for r in runs]
     controllers = [m.controller for m in metrics]
     colors = [controller_color(c) for c in controllers]
@@ -549,9 +588,17 @@ def plot_error_distribution(
     a log axis cannot show) are left out of the boxes; the first are counted in the tick label,
     the second marked by a triangle on the bottom edge with their count.
     """
-    if not batches or metric not in _METRIC_LABELS:
-        raise ParameterError(f"need at least one BatchResult and a metric of {list(_METRIC_LABELS)}")
+    from ..sim.batch import BatchResult
+
+    if not isinstance(batches, Mapping) or not batches or metric not in _METRIC_LABELS:
+        raise ParameterError(
+            f"need a mapping label -> BatchResult (at least one) and a metric of {list(_METRIC_LABELS)}"
+        )
     units = _units(robot)
+    for b in batches.values():
+        if not isinstance(b, BatchResult):
+            raise ParameterError(f"batches must map labels to BatchResults, got a {type(b).__name__}")
+        _three_joints("plot_error_distribution", b.joint_names, robot)
     what = _METRIC_LABELS[metric]
     fig = _figure(figsize=(13, 4.8))
     axes = fig.subplots(1, 3, sharex=True)
@@ -603,7 +650,44 @@ def plot_error_distribution(
     return fig
 
 
-def save_figure(fig: Figure, path: str | Path, *, dpi: int = 120) -> None:
-    """Write ``fig`` to ``path`` atomically (format from the suffix, ``dpi`` for rasters)."""
-    fmt = Path(path).suffix.lstrip(".") or "png"
-    atomic_write_bytes(path, lambda fh: fig.savefig(fh, format=fmt, dpi=dpi))
+_MAX_FIGURE_PIXELS = 2**27
+"""Pixels of a saved figure at most (134 M, 0.5 GiB of RGBA): e.g. 13 × 12 in at 900 dpi."""
+
+
+def save_figure(fig: Figure, path: str | Path, *, dpi: float = 120) -> None:
+    """Write ``fig`` to ``path`` atomically (format from the suffix, PNG without one).
+
+    ``dpi`` is the resolution in [1/inch]; the figure may have at most 2²⁷ (134 M) pixels at
+    that resolution (a 13 × 12 in figure up to 900 dpi), so that a mistyped dpi fails at once
+    instead of allocating gigabytes.
+
+    Raises
+    ------
+    ParameterError
+        If ``fig`` is not a matplotlib Figure, or ``dpi`` not a finite number > 0 or so large
+        that the image would exceed the pixel bound.
+    OutputPathError
+        If the suffix is not a format matplotlib writes, or ``path`` is a directory or cannot
+        be written (checked before drawing).
+    """
+    try:
+        from matplotlib.backend_bases import FigureCanvasBase
+        from matplotlib.figure import Figure
+    except ImportError as e:
+        raise MissingDependencyError("plotting needs matplotlib: pip install 'scara-pin[plot]'") from e
+    if not isinstance(fig, Figure):
+        raise ParameterError(
+            f"fig must be a matplotlib Figure (e.g. plot_tracking(...)), got {type(fig).__name__}"
+        )
+    if not (is_finite_number(dpi) and dpi > 0):
+        raise ParameterError(f"dpi must be a finite number > 0, got {dpi!r}")
+    formats = tuple(f".{k}" for k in FigureCanvasBase.get_supported_filetypes())
+    dest = check_output_path(path, formats if Path(str(path)).suffix else (), "a figure")
+    fmt = dest.suffix.lstrip(".").lower() or "png"
+    width, height = fig.get_size_inches() * dpi
+    if width * height > _MAX_FIGURE_PIXELS:
+        raise ParameterError(
+            f"dpi {dpi:g}: a {width:.0f} × {height:.0f} pixel image exceeds {_MAX_FIGURE_PIXELS} "
+            "pixels; lower dpi"
+        )
+    atomic_write_bytes(dest, lambda fh: fig.savefig(fh, format=fmt, dpi=dpi))

@@ -20,7 +20,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..core.exceptions import ParameterError
+from ..core.arrays import as_joint_array
+from ..core.exceptions import ParameterError, StateError
 from ..sim.metrics import REFERENCE_ERRORS, TrackingMetrics
 
 if TYPE_CHECKING:
@@ -83,6 +84,12 @@ def joint_units(robot: Arm) -> tuple[JointUnits, ...]:
     ParameterError
         For a joint that is neither (spherical, free-flyer, ...): its unit is not one number.
     """
+    from ..model.arm import Arm
+
+    if not isinstance(robot, Arm):
+        raise ParameterError(
+            f"robot must be an Arm (load_robot() or load_arm(...)), got {type(robot).__name__}"
+        )
     out = []
     for name, joint in zip(robot.joint_names, list(robot.model.joints)[1:], strict=True):
         kind = joint.shortname().removeprefix("JointModel")
@@ -97,7 +104,14 @@ def joint_units(robot: Arm) -> tuple[JointUnits, ...]:
     return tuple(out)
 
 
-def _check(m: TrackingMetrics, units: Sequence[JointUnits]) -> None:
+def _check(m: object, units: object) -> None:
+    """Refuse arguments that are not one run's metrics and one :class:`JointUnits` per joint."""
+    if not isinstance(m, TrackingMetrics):
+        raise ParameterError(
+            f"need the TrackingMetrics of a run (tracking_metrics(result)), got {type(m).__name__}"
+        )
+    if not isinstance(units, Sequence) or not all(isinstance(u, JointUnits) for u in units):
+        raise ParameterError(f"units must be a sequence of JointUnits (joint_units(robot)), got {units!r}")
     if len(units) != len(m.joints):
         raise ParameterError(f"need one JointUnits per joint ({len(m.joints)}), got {len(units)}")
 
@@ -108,15 +122,28 @@ def _name_width(m: TrackingMetrics) -> int:
 
 
 def _steady(x: float, width: int) -> str:
-    """Format a steady-window error: ``n/a`` where the window holds no sample (NaN), never ``nan``."""
-    return f"{x:>{width}.3e}" if math.isfinite(x) else f"{'n/a':>{width}}"
+    """Format a steady-window error: ``n/a`` where the window holds no sample (NaN), never ``nan``.
+
+    A diverged run's ``inf`` stays ``inf``, as in the other columns.
+    """
+    return f"{'n/a':>{width}}" if math.isnan(x) else f"{x:>{width}.3e}"
 
 
 def _steady_note(runs: Sequence[TrackingMetrics]) -> list[str]:
-    """Return the line explaining ``n/a`` under a table that shows it, or no line."""
-    if all(math.isfinite(j.steady_max_abs_position_error) for m in runs for j in m.joints):
-        return []
-    return [f"n/a: the run ends before its steady window (t ≥ {runs[0].steady_from:g} s) holds a sample"]
+    """Return the lines explaining ``n/a`` and ``inf`` under a table that shows them, or none."""
+    values = [
+        x
+        for m in runs
+        for j in m.joints
+        for x in (j.max_abs_position_error, j.steady_max_abs_position_error, j.max_abs_velocity_error)
+    ]
+    notes = []
+    if any(math.isnan(x) for x in values):
+        steady_from = runs[0].steady_from
+        notes.append(f"n/a: the run ends before its steady window (t ≥ {steady_from:g} s) holds a sample")
+    if any(math.isinf(x) for x in values):
+        notes.append("inf: the run diverged (its state ran away; simulate_batch(..., on_divergence='mark'))")
+    return notes
 
 
 def metric_table(m: TrackingMetrics, units: Sequence[JointUnits]) -> str:
@@ -210,6 +237,12 @@ def tuning_table(
         raise ParameterError("tuning_table needs the metrics of at least one plant before and after")
     for m in runs:
         _check(m, units)
+    design = {}
+    for name, values in (("omega", omega), ("zeta", zeta), ("error_range", error_range)):
+        try:
+            design[name] = as_joint_array(values, name, n=len(units), max_ndim=1)
+        except StateError as e:
+            raise ParameterError(f"tuning_table: {e}") from e
     w = max(_name_width(m) for m in runs)
 
     def worst(ms: Sequence[TrackingMetrics], value: Any) -> Any:
@@ -228,10 +261,12 @@ def tuning_table(
         rows.append(
             f"{j.name:<{w}}{u.position:<6}{_steady(steady[0][k], 12)}{_steady(steady[1][k], 12)}"
             f"  {ratio[0][k]:>9.3f}{ratio[1][k]:>9.3f}"
-            f"  {np.ravel(omega)[k]:>9.2f}{np.ravel(zeta)[k]:>8.3f}{np.ravel(error_range)[k]:>13.4g}"
+            f"  {design['omega'][k]:>9.2f}{design['zeta'][k]:>8.3f}{design['error_range'][k]:>13.4g}"
         )
-    if not all(np.isfinite(s).all() for s in steady):
+    if any(np.isnan(s).any() for s in steady):
         rows.append(f"n/a: the runs end before the steady window ({ss}); tune with --duration above it")
+    if any(np.isinf(s).any() for s in steady):
+        rows.append("inf: a run diverged (its state ran away)")
     return "\n".join(rows)
 
 

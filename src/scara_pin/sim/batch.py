@@ -92,8 +92,11 @@ class BatchResult:
         Raises
         ------
         ParameterError
-            If the batch kept metrics only.
+            If the batch kept metrics only, or ``i`` is not the index of one of its robots.
         """
+        B = self.batch_size
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) or not -B <= i < B:
+            raise ParameterError(f"robot index must be an integer in 0..{B - 1} (or -{B}..-1), got {i!r}")
         if self.q is None or self.v is None or self.tau is None or self.u is None:
             raise ParameterError(
                 "this batch kept metrics only; run simulate_batch(..., record='full' or 'decimated')"

@@ -25,7 +25,14 @@ from numpy.typing import NDArray
 from ..core.exceptions import OutputPathError, ResultFileError, ResultNotFoundError, ScaraPinError
 from ..core.limits import check_limit
 
-__all__ = ["FORMAT_VERSION", "SimulationResult", "atomic_write_bytes", "read_npz", "remove_stale_temps"]
+__all__ = [
+    "FORMAT_VERSION",
+    "SimulationResult",
+    "atomic_write_bytes",
+    "check_output_path",
+    "read_npz",
+    "remove_stale_temps",
+]
 
 Array = NDArray[np.float64]
 
@@ -71,30 +78,72 @@ def remove_stale_temps(directory: Path) -> None:
             f.unlink(missing_ok=True)
 
 
-def atomic_write_bytes(path: str | PathLike[str], write: Any) -> Path:
-    """Write a file atomically: ``write(fileobj)`` fills a temporary file renamed to ``path``.
+_TEMP_NAME_CHARS = 48
+"""Characters of the destination's name kept in a temporary file's name: the temporary name
+(``.NAME.PID.RANDOM.tmp``, 4 bytes a character at most) stays within the 255 bytes of a file name
+for any destination name that fits itself."""
 
-    The temporary file (``.NAME.PID.RANDOM.tmp``) lives in the destination directory (so the
-    rename is atomic on POSIX) and is removed if ``write`` raises; those of killed processes
-    are removed by the next save in that directory (:func:`remove_stale_temps`). The file gets
-    the permissions of the file it replaces, or those ``open()`` gives a new file under the
-    process umask.
+
+def check_output_path(path: object, suffixes: tuple[str, ...] = (), what: str = "an output file") -> Path:
+    """Return ``path`` as a :class:`~pathlib.Path` if a file can be written there, before any work.
+
+    Parameters
+    ----------
+    path : object
+        The destination; must be a str or path-like.
+    suffixes : tuple of str
+        The accepted suffixes, lower case with their dot (``(".npz",)``); empty accepts any.
+    what : str
+        What the file is, for the messages (``"a result"``).
 
     Raises
     ------
     OutputPathError
-        If ``path`` is a directory, or its directory cannot be created or written.
+        If ``path`` is not a str or path-like, holds a NUL character, is a directory, is too
+        long for the file system, or has another suffix than ``suffixes``.
     """
     if not isinstance(path, (str, PathLike)):
         raise OutputPathError(f"an output path must be a str or path-like, got {type(path).__name__}")
     dest = Path(path)
-    if dest.is_dir():
+    if "\x00" in str(dest):
+        raise OutputPathError(f"cannot write {str(dest)!r}: a path cannot hold a NUL character")
+    try:
+        is_dir = dest.is_dir()
+    except OSError as e:  # ENAMETOOLONG, EACCES on a parent, ...
+        raise OutputPathError(f"cannot write '{dest}': {e.strerror or e}") from e
+    if is_dir:
         raise OutputPathError(f"cannot write '{dest}': it is a directory; give a file name")
+    if suffixes and dest.suffix.lower() not in suffixes:
+        raise OutputPathError(
+            f"cannot write '{dest}': {what} is a {'/'.join(suffixes)} file, not "
+            f"'{dest.suffix}'; name it e.g. '{dest.with_suffix(suffixes[0]).name}'"
+        )
+    return dest
+
+
+def atomic_write_bytes(path: str | PathLike[str], write: Any) -> Path:
+    """Write a file atomically: ``write(fileobj)`` fills a temporary file renamed to ``path``.
+
+    The temporary file (``.NAME.PID.RANDOM.tmp``, NAME the first characters of the file's name)
+    lives in the destination directory (so the rename is atomic on POSIX) and is removed if
+    ``write`` raises; those of killed processes are removed by the next save in that directory
+    (:func:`remove_stale_temps`). The file gets the permissions of the file it replaces, or
+    those ``open()`` gives a new file under the process umask.
+
+    Raises
+    ------
+    OutputPathError
+        If ``path`` is not a path (:func:`check_output_path`), or its directory cannot be
+        created or written.
+    """
+    dest = check_output_path(path)
     try:
         dest.parent.mkdir(parents=True, exist_ok=True)
         mode = dest.stat().st_mode & 0o777 if dest.exists() else _FILE_MODE
         remove_stale_temps(dest.parent)
-        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.{os.getpid()}.", suffix=".tmp", dir=dest.parent)
+        fd, tmp = tempfile.mkstemp(
+            prefix=f".{dest.name[:_TEMP_NAME_CHARS]}.{os.getpid()}.", suffix=".tmp", dir=dest.parent
+        )
     except OSError as e:
         raise OutputPathError(f"cannot write '{dest}': {e.strerror or e}") from e
     try:
@@ -257,6 +306,8 @@ class SimulationResult:
                 problems.append(f"{name} has shape {shape}, expected ({n}, {len(self.joint_names)})")
         if not problems and np.any(np.diff(self.t) <= 0):
             problems.append("t must be strictly increasing")
+        elif not problems and not math.isfinite(float(self.t[-1]) - float(self.t[0])):
+            problems.append(f"t spans {self.t[0]:g} .. {self.t[-1]:g} s: the duration overflows float64")
         for name in _ARRAYS:
             arr = getattr(self, name)
             if arr.size and not np.all(np.isfinite(arr)):
@@ -280,7 +331,14 @@ class SimulationResult:
         )
 
     def save(self, path: str | PathLike[str]) -> Path:
-        """Write the result to ``path`` (``.npz``) atomically and return the path."""
+        """Write the result to ``path`` (``.npz``) atomically and return the path.
+
+        Raises
+        ------
+        OutputPathError
+            If ``path`` does not end in ``.npz``, is a directory or cannot be written.
+        """
+        check_output_path(path, (".npz",), "a result")
         meta = json.dumps(self.metadata, sort_keys=True, allow_nan=False)
         payload = {k: getattr(self, k) for k in _ARRAYS}
 
@@ -288,7 +346,7 @@ class SimulationResult:
             np.savez(
                 fh,
                 format_version=np.array(FORMAT_VERSION),
-                joint_names=np.array(self.joint_names),
+                joint_names=np.array(self.joint_names, dtype=str),
                 metadata=np.array(meta),
                 **payload,
             )
@@ -313,13 +371,24 @@ class SimulationResult:
         if not isinstance(path, (str, PathLike)):
             raise ResultNotFoundError(f"a result path must be a str or path-like, got {type(path).__name__}")
         p = Path(path)
-        if p.is_dir():
+        try:
+            is_dir, is_file = p.is_dir(), p.is_file()
+        except OSError as e:  # ENAMETOOLONG, EACCES on a parent, ...
+            raise ResultNotFoundError(f"cannot read the result file '{p}': {e.strerror or e}") from e
+        if is_dir:
             raise ResultFileError(f"'{p}' is a directory, not a result file: give the .npz file's path")
-        if not p.is_file():
+        if not is_file:
             raise ResultNotFoundError(
                 f"result file not found: '{p}'. Save one with `scara-pin track --save {p.name}`."
             )
         z = read_npz(p, (*_ARRAYS, "format_version", "joint_names", "metadata"))
+        kinds = {"format_version": ("iu", 0), "joint_names": ("U", 1), "metadata": ("U", 0)}
+        for k, (kind, ndim) in kinds.items():  # as save writes them: an int, str names, a JSON str
+            if z[k].dtype.kind not in kind or z[k].ndim != ndim:
+                raise ResultFileError(
+                    f"'{p}' is not a scara_pin result file: its {k!r} is a {z[k].ndim}-D "
+                    f"{z[k].dtype} array, not a {ndim}-D array of {'integers' if kind == 'iu' else 'str'}"
+                )
         try:
             version = int(z["format_version"])
             if version != FORMAT_VERSION:
@@ -327,7 +396,7 @@ class SimulationResult:
                     f"'{p}' has format version {version}; this scara_pin reads {FORMAT_VERSION}"
                 )
             arrays = {k: z[k] for k in _ARRAYS}
-            names = tuple(str(n) for n in np.atleast_1d(z["joint_names"]))
+            names = tuple(str(n) for n in z["joint_names"])
             meta = json.loads(str(z["metadata"]))
             if not isinstance(meta, dict):
                 raise ResultFileError(f"'{p}': its metadata is a JSON {type(meta).__name__}, not an object")

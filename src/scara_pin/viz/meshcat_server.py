@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import math
 import os
 import select
 import subprocess
@@ -35,6 +34,9 @@ from pathlib import Path
 from typing import IO, Any, cast
 from urllib.parse import urlsplit
 
+import numpy as np
+
+from ..core.arrays import is_finite_number
 from ..core.exceptions import ParameterError, ViewerError
 
 __all__ = ["CLIENTS_COMMAND", "FIRST_WEB_PORT", "LOOPBACK", "REPLY_TIMEOUT_MS", "LoopbackServer", "main"]
@@ -161,12 +163,19 @@ class LoopbackServer:
     Raises
     ------
     ViewerError
-        If the port is in use or invalid, or the server does not start within ``timeout``.
+        If the port is in use or invalid (not an integer in 1..65535), or the server does not
+        start within ``timeout``.
+    ParameterError
+        If ``timeout`` is not a finite number of seconds > 0.
     """
 
     def __init__(self, port: int | None = None, *, timeout: float = 30.0) -> None:
-        if port is not None and not 0 < port < 65536:
-            raise ViewerError(f"port must be in 1..65535 or None (next free port), got {port}")
+        if port is not None and (
+            isinstance(port, bool) or not isinstance(port, (int, np.integer)) or not 0 < port < 65536
+        ):
+            raise ViewerError(f"port must be an integer in 1..65535 or None (next free port), got {port!r}")
+        if not (is_finite_number(timeout) and timeout > 0):
+            raise ParameterError(f"timeout must be a finite number of seconds > 0, got {timeout!r}")
         args = [sys.executable, "-u", "-m", __name__] + ([] if port is None else ["--port", str(port)])
         package_root = str(Path(__file__).resolve().parent.parent)
         env = dict(os.environ)
@@ -289,11 +298,7 @@ class LoopbackServer:
         ParameterError
             If ``timeout`` is not ``None`` or a finite number of seconds >= 0.
         """
-        if timeout is not None and (
-            isinstance(timeout, bool)
-            or not isinstance(timeout, (int, float))
-            or not (math.isfinite(timeout) and timeout >= 0)
-        ):
+        if timeout is not None and not (is_finite_number(timeout) and timeout >= 0):
             raise ParameterError(f"timeout must be None or a finite number of seconds >= 0, got {timeout!r}")
         deadline = None if timeout is None else time.monotonic() + timeout
         while self.browsers() == 0:

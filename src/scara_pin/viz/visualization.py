@@ -44,10 +44,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..core.arrays import as_joint_array
 from ..core.exceptions import MissingDependencyError, ParameterError, URDFError
-from ..core.limits import check_limit
+from ..core.limits import check_count, check_limit
 from ..model.arm import Arm
 from ..model.urdf_io import parse_xml, pinocchio_visual_model
-from ..sim.result import SimulationResult, atomic_write_bytes
+from ..sim.result import SimulationResult, atomic_write_bytes, check_output_path
 from ..thesis import closed_form
 from ..thesis.robot import Robot, load_robot
 
@@ -131,10 +131,17 @@ _PRIMITIVES = ("BOX", "CYLINDER", "SPHERE", "CAPSULE", "CONE", "ELLIPSOID", "PLA
 
 def _checked_args(result: object, robot: object, mesh_dirs: object) -> list[Path]:
     """Type-check the common arguments of the playback functions; return ``mesh_dirs`` as paths."""
-    if not isinstance(result, SimulationResult):
-        raise ParameterError(f"result must be a SimulationResult, got {type(result).__name__}")
+    _check_result(result)
     _check_robot(robot)
     return _dirs(mesh_dirs)
+
+
+def _check_result(result: object) -> None:
+    if not isinstance(result, SimulationResult):
+        raise ParameterError(
+            f"result must be a SimulationResult (simulate(...) or SimulationResult.load), "
+            f"got {type(result).__name__}"
+        )
 
 
 def _check_robot(robot: object) -> None:
@@ -546,6 +553,8 @@ def playback_html(
     """
     meshcat = _meshcat()
     dirs = _checked_args(result, robot, mesh_dirs)
+    if not isinstance(title, str):
+        raise ParameterError(f"title must be a str, got {type(title).__name__}")
     fps = _positive("fps", fps)
     check_limit(
         "keyframes", result.duration * fps + 1, f"an animation of {result.duration:g} s at {fps:g} fps"
@@ -643,20 +652,22 @@ def export_html(
     URDFError
         If the URDF names a mesh file (or a DAE mesh a texture) outside the allowed directories.
     OutputPathError
-        If ``path`` is a directory or cannot be written.
+        If ``path`` does not end in ``.html`` or ``.htm``, is a directory or cannot be written
+        (checked before the page is built).
     MissingDependencyError
         If meshcat is not installed.
     """
+    dest = check_output_path(path, (".html", ".htm"), "a playback page")
     page = playback_html(
         result,
         fps=fps,
         loop=loop,
         robot=robot,
-        title=f"scara_pin: {Path(path).stem}",
+        title=f"scara_pin: {dest.stem}",
         mesh_dirs=mesh_dirs,
         frame=frame,
     )
-    return atomic_write_bytes(path, lambda fh: fh.write(page.encode("utf-8")))
+    return atomic_write_bytes(dest, lambda fh: fh.write(page.encode("utf-8")))
 
 
 def playback_cell(
@@ -673,12 +684,18 @@ def playback_cell(
 
     Works with a remote kernel too (no server: the page travels with the notebook output).
     Returns an ``IPython.display.HTML``; make it the last expression of a cell.
+
+    Raises
+    ------
+    ParameterError
+        If ``height`` is not an integer >= 1, or as :func:`export_html`.
     """
     from IPython.display import HTML
 
+    height = check_count("height", height)
     page = playback_html(result, fps=fps, loop=loop, robot=robot, mesh_dirs=mesh_dirs, frame=frame)
     return HTML(  # type: ignore[no-untyped-call]
-        f'<div style="height: {int(height)}px; width: 100%">'
+        f'<div style="height: {height}px; width: 100%">'
         f'<iframe srcdoc="{html.escape(page, quote=True)}" '
         'style="width: 100%; height: 100%; border: none"></iframe></div>'
     )
@@ -789,7 +806,15 @@ class Viewer:
         """Draw the desired (green dots) and actual (magenta line) end-effector paths of ``result``.
 
         ``frame`` is the frame traced (see :func:`export_html`).
+
+        Raises
+        ------
+        ParameterError
+            If ``result`` is not a :class:`~scara_pin.sim.result.SimulationResult`.
+        ResultFileError
+            If it comes from a robot with other joints.
         """
+        _check_result(result)
         result.check_joint_names(self.robot.joint_names)
         with self._server.talking():
             _draw_paths(self._vis, result, self.robot, frame)
@@ -801,7 +826,8 @@ class Viewer:
 
         Every ``1 / fps`` s of wall-clock time the arm is shown at the (interpolated) actual
         configuration of simulated time ``t[0] + speed × elapsed``; frames that would come late
-        are skipped, so the replay keeps to the clock. It ends on the last sample.
+        are skipped, so the replay keeps to the clock. It ends on the last sample, after
+        ``duration / speed`` s of wall-clock time (however low ``fps`` is).
 
         Parameters
         ----------
@@ -813,14 +839,26 @@ class Viewer:
             Display updates per wall-clock second, in [1/s].
         frame : str, optional
             The frame whose path is drawn (see :func:`export_html`).
+
+        Raises
+        ------
+        ParameterError
+            If ``speed`` or ``fps`` is not a finite number > 0, or the replay would last
+            longer than a float can count (``duration / speed`` overflows).
         """
         speed, period = _positive("speed", speed), 1.0 / _positive("fps", fps)
+        _check_result(result)
+        wall = result.duration / speed  # [s] of wall-clock time
+        if not math.isfinite(wall):
+            raise ParameterError(
+                f"speed {speed:g}: a {result.duration:g} s run would replay for ever; raise speed"
+            )
         self.show_paths(result, frame=frame)
         start, shown = time.perf_counter(), 0
         while (elapsed := (time.perf_counter() - start) * speed) < result.duration:
             self.display(_interpolate(result, np.array([result.t[0] + elapsed]))[0])
             shown += 1
-            time.sleep(max(0.0, start + shown * period - time.perf_counter()))
+            time.sleep(max(0.0, min(shown * period, wall) + start - time.perf_counter()))
         self.display(result.q[-1])
 
     def wait_for_browser(self, timeout: float | None = None) -> bool:
@@ -844,8 +882,13 @@ class Viewer:
 
         The notebook's browser must run on this machine (the server is loopback-only);
         otherwise use :func:`playback_cell`.
+
+        Raises
+        ------
+        ParameterError
+            If ``height`` is not an integer >= 1.
         """
-        return self._vis.jupyter_cell(height=height)
+        return self._vis.jupyter_cell(height=check_count("height", height))
 
     def close(self) -> None:
         """Stop the server and disconnect (idempotent)."""
