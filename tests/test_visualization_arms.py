@@ -225,7 +225,7 @@ def test_cli_track_of_an_arm_writes_its_html(tmp_path: Path, capsys: pytest.Capt
     paths = {c["path"] for c in embedded_commands(page) if c["type"] == "set_object"}
     assert {f"/meshcat/arm/visuals/{g.name}" for g in load_robot("ur5").visual_model.geometryObjects} <= paths
     assert main([*args, "--html", str(tmp_path / "ur5.png")]) == 2  # checked before the run
-    assert "cannot be a '.png' file" in capsys.readouterr().err
+    assert "the animation is a .html/.htm file, not '.png'" in capsys.readouterr().err
     assert not (tmp_path / "ur5.png").exists()
 
 

@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from ..core.exceptions import ParameterError
+from ..core.exceptions import OutputPathError, ParameterError
 
 __all__: list[str] = []
 
@@ -106,13 +106,12 @@ def _output(option: str, path: str, suffixes: Sequence[str], what: str) -> None:
 
     The rule of every command's output files: the folder must exist (it is never created).
     """
-    p = Path(path)
-    if p.is_dir():
-        raise ParameterError(f"{option} {path}: is a directory; give a file name")
-    if p.suffix.lower() not in suffixes:
-        raise ParameterError(
-            f"{option} {path}: {what} cannot be a '{p.suffix}' file; use one of {', '.join(suffixes)}"
-        )
+    from ..sim.result import check_output_path
+
+    try:  # not a path, a NUL, a name too long, a directory, another suffix
+        p = check_output_path(path, tuple(suffixes), what)
+    except OutputPathError as e:
+        raise ParameterError(f"{option}: {e}") from e
     folder = _folder(option, path)
     if not os.access(folder, os.W_OK) or (p.exists() and not os.access(p, os.W_OK)):
         raise ParameterError(f"{option} {path}: not writable; choose another path")

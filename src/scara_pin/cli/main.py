@@ -25,7 +25,7 @@ from typing import Any
 
 from ..control.factory import CONTROLLERS, FUZZY_CONTROLLERS
 from ..control.readings import READINGS
-from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError, ViewerError
+from ..core.exceptions import ParameterError, ScaraPinError, ViewerError
 from ..core.json_output import finite_json
 from .arm import add_commands as add_arm_commands
 from .arm import add_track_options, track_arm
@@ -64,15 +64,6 @@ class _Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
         for name in (None, "store"):  # every stored option records whether it was typed
             self.register("action", name, _Given)
-
-
-def _plot_formats() -> list[str]:
-    """Suffixes matplotlib can write, or say how to install it."""
-    try:
-        from matplotlib.backend_bases import FigureCanvasBase
-    except ImportError as e:
-        raise MissingDependencyError("--plot needs matplotlib: pip install 'scara-pin[plot]'") from e
-    return sorted(f".{k}" for k in FigureCanvasBase.get_supported_filetypes())
 
 
 def _validate(args: argparse.Namespace) -> int:
@@ -219,7 +210,9 @@ def _track(args: argparse.Namespace) -> int:
         "G1-G9: drop it (to change them: `scara-pin tune`, or omega in a sweep spec)",
     )
     if args.plot:
-        _output("--plot", args.plot, _plot_formats(), "a figure")
+        from ..report.plotting import figure_formats
+
+        _output("--plot", args.plot, figure_formats(), "a figure")
     if args.html:
         _output("--html", args.html, (".html", ".htm"), "the animation")
     if args.save:

@@ -46,6 +46,7 @@ if TYPE_CHECKING:
 __all__ = [
     "CONTROLLER_COLORS",
     "controller_color",
+    "figure_formats",
     "plot_comparison",
     "plot_control_surface",
     "plot_errata",
@@ -654,6 +655,23 @@ _MAX_FIGURE_PIXELS = 2**27
 """Pixels of a saved figure at most (134 M, 0.5 GiB of RGBA): e.g. 13 × 12 in at 900 dpi."""
 
 
+def figure_formats() -> tuple[str, ...]:
+    """Return the suffixes :func:`save_figure` writes (matplotlib's formats), ``.png`` first.
+
+    Raises
+    ------
+    MissingDependencyError
+        Without matplotlib.
+    """
+    try:
+        from matplotlib.backend_bases import FigureCanvasBase
+    except ImportError as e:
+        raise MissingDependencyError("plotting needs matplotlib: pip install 'scara-pin[plot]'") from e
+    return tuple(
+        sorted((f".{k}" for k in FigureCanvasBase.get_supported_filetypes()), key=lambda s: (s != ".png", s))
+    )
+
+
 def save_figure(fig: Figure, path: str | Path, *, dpi: float = 120) -> None:
     """Write ``fig`` to ``path`` atomically (format from the suffix, PNG without one).
 
@@ -670,8 +688,8 @@ def save_figure(fig: Figure, path: str | Path, *, dpi: float = 120) -> None:
         If the suffix is not a format matplotlib writes, or ``path`` is a directory or cannot
         be written (checked before drawing).
     """
+    formats = figure_formats()
     try:
-        from matplotlib.backend_bases import FigureCanvasBase
         from matplotlib.figure import Figure
     except ImportError as e:
         raise MissingDependencyError("plotting needs matplotlib: pip install 'scara-pin[plot]'") from e
@@ -681,7 +699,6 @@ def save_figure(fig: Figure, path: str | Path, *, dpi: float = 120) -> None:
         )
     if not (is_finite_number(dpi) and dpi > 0):
         raise ParameterError(f"dpi must be a finite number > 0, got {dpi!r}")
-    formats = tuple(f".{k}" for k in FigureCanvasBase.get_supported_filetypes())
     dest = check_output_path(path, formats if Path(str(path)).suffix else (), "a figure")
     fmt = dest.suffix.lstrip(".").lower() or "png"
     width, height = fig.get_size_inches() * dpi
