@@ -12,9 +12,16 @@ import sympy as sp
 
 from scara_pin import ERRATA
 from scara_pin.cli.main import main
+from scara_pin.core.exceptions import ParameterError
 from scara_pin.thesis import symbolic as sy
 from scara_pin.thesis.audit import AuditReport, audit, erratum_size, record_evidence, thesis_derivation
-from scara_pin.thesis.thesis_equations import COVERAGE, EQUATIONS, NOTATION_ERRATA, SOURCE_TAGS
+from scara_pin.thesis.thesis_equations import (
+    COVERAGE,
+    EQUATIONS,
+    NOTATION_ERRATA,
+    SOURCE_TAGS,
+    PrintedEquation,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 BY_ID = {e.id: e for e in ERRATA}
@@ -171,3 +178,25 @@ def test_a_wrong_record_fails_the_audit_and_the_cli(
     monkeypatch.setattr(audit_module, "audit", lambda: bad)
     assert main(["audit"]) == 1
     assert "disagree with the record" in capsys.readouterr().out
+
+
+def test_a_users_printed_equation_is_parsed_never_evaluated(tmp_path: Path) -> None:
+    marker = tmp_path / "pwned"
+    payload = f"__import__('os').system('touch {marker}')"
+    for eq in (
+        PrintedEquation("X", "x", "matrix", "D", payload),
+        PrintedEquation("X", "x", "matrix", "MJ", "1,0,0;0,1,0;0,0,1", corrected={(1, 1): payload}),
+    ):
+        with pytest.raises(ParameterError, match="is not allowed"):
+            audit((eq,))
+    assert not marker.exists()
+    with pytest.raises(ParameterError, match="uses more than comparisons"):
+        audit((PrintedEquation("X", "x", "cases", "U", "__import__('os'): 0"),))
+    with pytest.raises(ParameterError, match="kind must be"):
+        audit((PrintedEquation("X", "x", "table", "D", "1"),))  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="derived must be one of"):
+        audit((PrintedEquation("X", "x", "matrix", "D", "1", context="link"),))
+    with pytest.raises(ParameterError, match="tuple of PrintedEquation"):
+        audit("D")  # type: ignore[arg-type]
+    item = audit((PrintedEquation("A.46", "g", "matrix", "g", "0; 0; m3*g0"),)).items[0]
+    assert item.passed and item.comparison.equal

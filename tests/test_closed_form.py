@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from scara_pin import Robot, ScaraParameters, StateError, WorkspaceError, load_robot
+from scara_pin import ParameterError, Robot, ScaraParameters, StateError, WorkspaceError, load_robot
 from scara_pin.thesis import closed_form as cf
 from scara_pin.thesis.parameters import GENERIC_PARAMETERS, THESIS_G0
 from scara_pin.thesis.validation import random_states
@@ -165,3 +165,26 @@ def test_workspace_boundary_is_reachable() -> None:
 def test_bad_joint_arrays_raise_state_error(bad: object) -> None:
     with pytest.raises(StateError):
         cf.mass_matrix(bad, ScaraParameters())  # type: ignore[arg-type]
+
+
+def test_wrong_params_shapes_and_overflow_raise_typed_errors() -> None:
+    q = np.zeros(3)
+    for call in (
+        lambda: cf.forward_kinematics(q, None),  # type: ignore[arg-type]
+        lambda: cf.mass_matrix(q, {"l1": 1.0}),  # type: ignore[arg-type]
+        lambda: cf.friction(q, "params"),  # type: ignore[arg-type]
+        lambda: cf.inverse_kinematics([0.5, 0.2, 0.3], None),  # type: ignore[arg-type]
+        lambda: cf.inverse_dynamics(q, q, q, None),  # type: ignore[arg-type]
+    ):
+        with pytest.raises(ParameterError, match="params must be a ScaraParameters"):
+            call()
+    with pytest.raises(StateError, match="theta must be finite"):
+        cf.dh_transform(np.nan, 0, 0, 0)
+    with pytest.raises(StateError, match="alpha must be real numbers"):
+        cf.dh_transform(0, 0, 0, "a")
+    with pytest.raises(StateError, match=r"broadcast together, got shapes \[\(2,\), \(3,\)"):
+        cf.dh_transform(np.zeros(2), np.zeros(3), 0, 0)
+    with pytest.raises(StateError, match="must broadcast together"):
+        cf.inverse_dynamics(np.zeros((2, 3)), np.zeros((3, 3)), q, ScaraParameters())
+    with np.errstate(over="ignore", invalid="ignore"), pytest.raises(StateError, match="overflow"):
+        cf.inverse_dynamics([0.0, 1.0, 0.0], [1e200, 1e200, 0.0], q, ScaraParameters())

@@ -110,3 +110,13 @@ def test_assumptions_cover_every_field_and_readme_shows_them() -> None:
         assert f.name in fields_named, f"{f.name} has no row in ASSUMPTIONS"
     readme = (REPO / "README.md").read_text(encoding="utf-8")
     assert assumptions_markdown() in readme, "README's assumptions table is stale: run scripts/update_docs.py"
+
+
+def test_payload_and_mass_error_refuse_non_numbers() -> None:
+    p = ScaraParameters()
+    for bad in ("x", None, True, float("nan")):
+        with pytest.raises(ParameterError, match="with_payload: mass must be a finite number"):
+            p.with_payload(bad)  # type: ignore[arg-type]
+        with pytest.raises(ParameterError, match="with_mass_error: fraction must be a finite number"):
+            p.with_mass_error(bad)  # type: ignore[arg-type]
+    assert p.with_payload(0.5).m3 == p.m3 + 0.5

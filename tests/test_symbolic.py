@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -10,7 +11,7 @@ import pytest
 import sympy as sp
 
 from scara_pin import load_robot
-from scara_pin.core.exceptions import ParameterError
+from scara_pin.core.exceptions import LimitExceededError, ParameterError
 from scara_pin.thesis import closed_form as cf
 from scara_pin.thesis import symbolic as sy
 from scara_pin.thesis.audit import thesis_derivation
@@ -261,3 +262,102 @@ def test_missing_sympy_is_a_clear_typed_error() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True
     )
     assert "pip install 'scara-pin[symbolic]'" in out.stdout
+
+
+def test_text_is_parsed_never_evaluated(tmp_path: Any) -> None:
+    """sympify runs text through eval: every public entry point reads it with parse instead."""
+    marker = tmp_path / "pwned"
+    payload = f"__import__('os').system('touch {marker}')"
+    x = sp.Symbol("x")
+    calls: list[Callable[[], object]] = [
+        lambda: sy.DHRow("revolute", theta=payload),
+        lambda: sy.LinkInertia(payload),
+        lambda: sy.LinkInertia(1, com=[payload, 0, 0]),
+        lambda: sy.LinkInertia(1, com=np.array([payload, "0", "0"])),
+        lambda: sy.compare(payload, 0),
+        lambda: sy.compare([[payload]], [[0]]),
+        lambda: sy.compare(x, x, substitutions={payload: 1}),
+        lambda: sy.is_zero(payload),
+        lambda: sy.simplify(payload),
+        lambda: sy.to_latex(payload),
+        lambda: sy.to_markdown(payload),
+        lambda: sy.parse("().__class__.__base__.__subclasses__()"),
+    ]
+    for call in calls:
+        with pytest.raises(ParameterError, match="is not allowed"):
+            call()
+    assert not marker.exists()
+    # what sympify would read as mathematics still reads the same
+    assert sy.DHRow("revolute", a="l1/2").a == sp.Symbol("l1") / 2
+    assert sy.parse("[[cos(q1), sqrt(2)*pi], [-x**2, atan2(1, x)]]")[0][1] == sp.sqrt(2) * sp.pi
+    assert sy.compare("2*cos(x)**2 - 1", sp.cos(2 * x)).equal
+
+
+def test_non_finite_and_wrong_type_inputs_raise_typed_errors() -> None:
+    for bad in (float("nan"), float("inf"), sp.nan, sp.zoo, "1e400"):
+        with pytest.raises(ParameterError, match="finite"):
+            sy.DHRow("revolute", a=bad)
+    for bad in (None, True, [1, 2], {1: 2}, sp.eye(2)):
+        with pytest.raises(ParameterError, match=r"number or a (scalar )?SymPy expression"):
+            sy.DHRow("revolute", d=bad)
+    for bad in (None, {1: 2}, sp.Eq(sp.Symbol("x"), 1)):
+        with pytest.raises(ParameterError, match=r"number or a (scalar )?SymPy expression"):
+            sy.compare(bad, 0)
+    with pytest.raises(ParameterError, match="finite"):
+        sy.LinkInertia(1, inertia=np.full((3, 3), np.nan))
+    with pytest.raises(ParameterError, match="rectangular"):
+        sy.LinkInertia(1, com=[[1], [1, 2]])
+    with pytest.raises(ParameterError, match="a matrix or a"):
+        sy.SerialChain([sy.DHRow("revolute")], [sy.LinkInertia(1)], gravity=5)
+    with pytest.raises(ParameterError, match="list or tuple of DHRow"):
+        sy.SerialChain("ab", [sy.LinkInertia(1), sy.LinkInertia(1)])  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="needs 1 entries"):
+        sy.SerialChain([sy.DHRow("revolute")], [sy.LinkInertia(1)], gear_ratio=5)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="needs a SerialChain"):
+        sy.derive("chain")  # type: ignore[arg-type]
+    d = sy.derive(sy.SerialChain([sy.DHRow("revolute", a=1)], [sy.LinkInertia(1)]))
+    with pytest.raises(ParameterError, match="1 <= j <= 1"):
+        d.premultiplier(5)
+    with pytest.raises(ParameterError, match="unknown quantity 'euler_lagrange'"):
+        d.lambdify("euler_lagrange")
+    f = d.lambdify(d.tau)
+    with pytest.raises(ParameterError, match="finite"):
+        f([np.nan], g0=9.8)
+    with pytest.raises(ParameterError, match=r"finite real numbers, got \{'g0': 'x'\}"):
+        f([0.1], g0="x")
+    with pytest.raises(ParameterError, match=r"qd must have shape"):
+        f([0.1], qd=[1.0, 2.0], g0=9.8)
+
+
+def test_enormous_inputs_are_refused_in_milliseconds() -> None:
+    import time
+
+    x, y, z = sp.symbols("x y z")
+    start = time.perf_counter()
+    cases: list[tuple[Callable[[], object], str]] = [
+        (lambda: sy.parse("10**100000000"), "expression_chars"),
+        (lambda: sy.parse("x" * 200_000), "expression_chars"),
+        (lambda: sy.parse("(x+y+z+w)**300"), "expression_terms"),
+        (lambda: sy.simplify(sp.sin(sum(sp.symbols("b1:30")))), "expression_terms"),
+        (lambda: sy.compare((x + y + z) ** 40, 0), "expression_terms"),  # took 2 min
+        (lambda: sy.compare(sum(sp.symbols("a1:60")), 0), "hiding_checks"),
+        (lambda: sy.SerialChain([sy.DHRow("revolute")] * 10**6, [sy.LinkInertia(1)] * 10**6), "chain_joints"),
+    ]
+    for call, limit in cases:
+        with pytest.raises(LimitExceededError, match=f"limit {limit}"):
+            call()
+    assert time.perf_counter() - start < 10.0
+
+
+def test_urdf_from_chain_refuses_bad_values_and_names() -> None:
+    a = sp.Symbol("a")
+    chain = sy.SerialChain([sy.DHRow("revolute", a=a)], [sy.LinkInertia(1)])
+    bad_values: list[dict[str, Any]] = [{"a": float("nan")}, {"a": "1"}, {"a": True}]
+    for values in bad_values:
+        with pytest.raises(ParameterError, match="finite real numbers"):
+            sy.urdf_from_chain(chain, values)
+    with pytest.raises(ParameterError, match="not finite at these values"):
+        sy.urdf_from_chain(sy.SerialChain([sy.DHRow("revolute", a=1 / a)], [sy.LinkInertia(1)]), {"a": 0.0})
+    with pytest.raises(ParameterError, match="robot name"):
+        sy.urdf_from_chain(chain, {"a": 1.0}, name='x"><evil/>')
+    assert '<robot name="arm-1">' in sy.urdf_from_chain(chain, {"a": 1.0}, name="arm-1")

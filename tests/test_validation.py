@@ -1,13 +1,17 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from scara_pin import URDF_PATH, ModelCheckReport, ScaraParameters, check_model, cross_check
+from scara_pin import URDF_PATH, ModelCheckReport, ScaraParameters, check_model, cross_check, load_robot
+from scara_pin.core.exceptions import LimitExceededError, ParameterError
 from scara_pin.model.model_checks import TOLERANCES, example_robot_urdf
 from scara_pin.thesis.parameters import GENERIC_PARAMETERS
+from scara_pin.thesis.validation import closed_form_value, random_states
 
 EXAMPLE_ROBOTS = [
     "double_pendulum_description/urdf/double_pendulum.urdf",
@@ -66,3 +70,16 @@ def test_unknown_example_robot() -> None:
 
     with pytest.raises(URDFNotFoundError, match=r"no robots/nope\.urdf"):
         example_robot_urdf("nope.urdf")
+
+
+def test_helpers_refuse_unknown_quantities_and_bad_sample_counts() -> None:
+    robot = load_robot()
+    q = np.zeros((1, 3))
+    for name in ("dh_transform", "__init__", "nope"):
+        with pytest.raises(ParameterError, match=f"unknown quantity '{re.escape(name)}'"):
+            closed_form_value(robot, name, q, q, printed=False)
+    for bad in (-1, "10", 2.5):
+        with pytest.raises(ParameterError, match="samples must be an integer"):
+            random_states(ScaraParameters(), bad, 0)  # type: ignore[arg-type]
+    with pytest.raises(LimitExceededError, match="limit check_states"):
+        random_states(ScaraParameters(), 10**12, 0)

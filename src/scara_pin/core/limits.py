@@ -132,6 +132,32 @@ LIMITS: dict[str, Limit] = {
             "elements of one array in a .npz file, from its header",
         ),
         Limit("npz_bytes", 2**30, "bytes", "decompressed size of a .npz file (sum of its members)"),
+        Limit(
+            "expression_chars",
+            100_000,
+            "characters",
+            "text of one expression read by the symbolic layer, or digits of an exact power in it",
+        ),
+        Limit(
+            "expression_terms",
+            300,
+            "terms",
+            "terms of one symbolic expression multiplied out (products, powers and sin/cos of sums), "
+            "estimated before SymPy expands it: the thesis audit's largest has 50; compare takes "
+            "1 s at 230 terms and 2 min at 860",
+        ),
+        Limit(
+            "chain_joints",
+            12,
+            "joints",
+            "joints of a SerialChain derived with SymPy (its cost grows faster than n⁴; the thesis arm: 3)",
+        ),
+        Limit(
+            "hiding_checks",
+            10_000,
+            "zero tests",
+            "parameter equalities (single and paired) tried on one differing entry of compare",
+        ),
     )
 }
 """Every limit, by name."""

@@ -13,7 +13,7 @@ from __future__ import annotations
 import ast
 import itertools
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import cache
 from typing import Any, cast
@@ -33,6 +33,7 @@ from .symbolic import (
     compare,
     derive,
     dh_matrix,
+    parse,
     simplify,
     thesis_chain,
     thesis_symbols,
@@ -148,7 +149,7 @@ def _parse(text: str, names: dict[str, Any]) -> Any:
         for factor in text.split("||"):
             out = out * _parse(factor, names)
         return out
-    rows = [[sp.sympify(e.strip(), locals=names) for e in row.split(",")] for row in text.split(";")]
+    rows = [[parse(e, names, what="a printed entry") for e in row.split(",")] for row in text.split(";")]
     if len(rows) == 1 and len(rows[0]) == 1:
         return rows[0][0]
     return sp.Matrix(rows)
@@ -194,11 +195,31 @@ _ALLOWED: tuple[type[ast.AST], ...] = (
 )
 
 
+def _index_tree(text: str, what: str) -> ast.Expression:
+    """Return the syntax tree of a condition or index of i, j, k (comparisons, + and -, integers)."""
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except (SyntaxError, ValueError, RecursionError, MemoryError) as e:
+        raise ParameterError(f"{what} {text[:80]!r} is not readable: {e}") from e
+    names = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}
+    consts = [n.value for n in ast.walk(tree) if isinstance(n, ast.Constant)]
+    if (
+        not all(isinstance(n, _ALLOWED) for n in ast.walk(tree))
+        or not names <= {"i", "j", "k"}
+        or not all(type(c) is int and abs(c) < 1000 for c in consts)
+    ):
+        raise ParameterError(
+            f"{what} {text[:80]!r} uses more than comparisons and sums of i, j, k and integers"
+        )
+    return tree
+
+
 def _condition(text: str, values: dict[str, int]) -> bool:
-    tree = ast.parse(text.strip(), mode="eval")
-    if not all(isinstance(n, _ALLOWED) for n in ast.walk(tree)):
-        raise ParameterError(f"condition {text!r} uses more than comparisons of i, j, k")
-    return bool(eval(compile(tree, "<condition>", "eval"), {"__builtins__": {}}, values))
+    tree = _index_tree(text, "condition")
+    try:
+        return bool(eval(compile(tree, "<condition>", "eval"), {"__builtins__": {}}, values))
+    except NameError as e:
+        raise ParameterError(f"condition {text!r} names an index this quantity lacks: {e}") from e
 
 
 def _product(text: str, values: dict[str, int]) -> Any:
@@ -219,10 +240,11 @@ def _product(text: str, values: dict[str, int]) -> Any:
 
 
 def _eval_index(text: str, values: dict[str, int]) -> int:
-    tree = ast.parse(text.strip(), mode="eval")
-    if not all(isinstance(n, _ALLOWED) for n in ast.walk(tree)):
-        raise ParameterError(f"index {text!r} is not arithmetic of i, j, k")
-    return int(eval(compile(tree, "<index>", "eval"), {"__builtins__": {}}, values))
+    tree = _index_tree(text, "index")
+    try:
+        return int(eval(compile(tree, "<index>", "eval"), {"__builtins__": {}}, values))
+    except NameError as e:
+        raise ParameterError(f"index {text!r} names an index this quantity lacks: {e}") from e
 
 
 def _matrix_entry(index: tuple[int, ...], printed: Any, derived: Any) -> EntryComparison:
@@ -447,7 +469,7 @@ def _audit_item(eq: PrintedEquation) -> AuditItem:
         fixed = sp.Matrix(printed) if isinstance(printed, sp.MatrixBase) else printed
         for key, text in eq.corrected.items():
             r, c = cast(tuple[int, int], key)
-            fixed[r - 1, c - 1] = sp.sympify(text, locals=names)
+            fixed[r - 1, c - 1] = parse(text, names, what=f"corrected entry {key}")
         corrected = compare(fixed, derived, variables=variables)
     return AuditItem(eq, cmp, corrected)
 
@@ -536,7 +558,40 @@ def audit(equations: tuple[PrintedEquation, ...] | None = None) -> AuditReport:
     """
     if equations is None:
         return _thesis_audit()
+    if not isinstance(equations, tuple | list):
+        raise ParameterError(f"equations must be a tuple of PrintedEquation, got {type(equations).__name__}")
+    for eq in equations:
+        _check_equation(eq)
     return AuditReport(tuple(_audit_item(eq) for eq in equations))
+
+
+def _check_equation(eq: Any) -> None:
+    """Refuse a user's :class:`PrintedEquation` of the wrong kind, context or field types."""
+    if not isinstance(eq, PrintedEquation):
+        raise ParameterError(f"equations must hold PrintedEquation entries, got {type(eq).__name__}")
+    what = f"PrintedEquation {eq.number!r}"
+    if eq.kind not in ("matrix", "formula", "cases", "identity"):
+        raise ParameterError(f"{what}: kind must be matrix, formula, cases or identity, got {eq.kind!r}")
+    if eq.context not in ("thesis", "link"):
+        raise ParameterError(f"{what}: context must be 'thesis' or 'link', got {eq.context!r}")
+    if not isinstance(eq.printed, str) or not isinstance(eq.derived, str):
+        raise ParameterError(
+            f"{what}: printed and derived must be text, got {eq.printed!r:.80}, {eq.derived!r:.80}"
+        )
+    if not isinstance(eq.corrected, Mapping) or not isinstance(eq.errata, Mapping):
+        raise ParameterError(f"{what}: corrected and errata must be mappings (entry -> text)")
+    if eq.context == "link" and eq.derived not in _link()["derived"]:
+        raise ParameterError(
+            f"{what}: derived must be one of {sorted(_link()['derived'])} for context 'link'"
+        )
+    if eq.kind == "matrix" and not all(
+        isinstance(v, str)
+        and isinstance(k, tuple)
+        and len(k) == 2
+        and all(isinstance(x, int) and not isinstance(x, bool) and x >= 1 for x in k)
+        for k, v in eq.corrected.items()
+    ):
+        raise ParameterError(f"{what}: corrected must map 1-based (row, column) entries to text")
 
 
 @cache

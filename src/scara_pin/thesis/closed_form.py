@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..core.arrays import BatchRows, as_joint_array
-from ..core.exceptions import StateError, WorkspaceError
+from ..core.exceptions import ParameterError, StateError, WorkspaceError
 from ..core.friction import arm_side_coefficients, joint_friction
 from .parameters import THESIS_G0, ScaraParameters
 
@@ -45,8 +45,16 @@ __all__ = [
 Array = NDArray[np.float64]
 
 
-def _trig(q: ArrayLike) -> tuple[Array, Array, Array, Array, Array, Array, Array]:
-    """Return (C1, S1, C2, S2, C12, S12, q3) of validated joint positions."""
+def _check_params(params: object) -> None:
+    if not isinstance(params, ScaraParameters):
+        raise ParameterError(
+            f"params must be a ScaraParameters (e.g. ScaraParameters()), got {type(params).__name__}"
+        )
+
+
+def _trig(q: ArrayLike, params: object) -> tuple[Array, Array, Array, Array, Array, Array, Array]:
+    """Return (C1, S1, C2, S2, C12, S12, q3) of validated joint positions (params checked too)."""
+    _check_params(params)
     qa = as_joint_array(q, "q")
     t1, t2, q3 = qa[..., 0], qa[..., 1], qa[..., 2]
     return np.cos(t1), np.sin(t1), np.cos(t2), np.sin(t2), np.cos(t1 + t2), np.sin(t1 + t2), q3
@@ -79,7 +87,22 @@ def dh_transform(
         of Table 2.1 and eqs. (A.1)-(A.3). ``True``: thesis eq. (2.1)/(2.2), Craig's
         modified DH, T = Rx(α_{i-1}) Dx(a_{i-1}) Rz(θ_i) Dz(d_i) (erratum ``2.1-convention``).
     """
-    th, dd, aa, al = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in (theta, d, a, alpha)))
+    values = []
+    for name, x in (("theta", theta), ("d", d), ("a", a), ("alpha", alpha)):
+        try:
+            arr = np.asarray(x, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise StateError(f"dh_transform: {name} must be real numbers, got {type(x).__name__}: {e}") from e
+        if not np.all(np.isfinite(arr)):
+            raise StateError(f"dh_transform: {name} must be finite, got {x!r:.80}")
+        values.append(arr)
+    try:
+        th, dd, aa, al = np.broadcast_arrays(*values)
+    except ValueError as e:
+        shapes = [v.shape for v in values]
+        raise StateError(
+            f"dh_transform: theta, d, a, alpha must broadcast together, got shapes {shapes}"
+        ) from e
     ct, st, ca, sa = np.cos(th), np.sin(th), np.cos(al), np.sin(al)
     zero, one = np.zeros_like(th), np.ones_like(th)
     if modified:  # eq. (2.2)
@@ -106,7 +129,7 @@ def link_transforms(q: ArrayLike, params: ScaraParameters, *, printed: bool = Fa
     Printed: eq. (A.1) T_1^0 with P_y = l1 C1; eq. (A.3) T_2^1 with entry (2,2) = C1 and
     P_y = l2 C2; eq. (A.2) "T_3^2" printed as a copy of T_1^0.
     """
-    c1, s1, c2, s2, _, _, q3 = _trig(q)
+    c1, s1, c2, s2, _, _, q3 = _trig(q, params)
     p = params
     z, o = np.zeros_like(c1), np.ones_like(c1)
     d3 = p.d3_offset + q3
@@ -131,7 +154,7 @@ def frame_transforms(q: ArrayLike, params: ScaraParameters, *, printed: bool = F
         T = link_transforms(q, params)
         t20 = T[..., 0, :, :] @ T[..., 1, :, :]
         return np.stack([T[..., 0, :, :], t20, t20 @ T[..., 2, :, :]], axis=-3)
-    c1, _, _, _, c12, s12, q3 = _trig(q)
+    c1, _, _, _, c12, s12, q3 = _trig(q, params)
     p = params
     z, o = np.zeros_like(c1), np.ones_like(c1)
     px = p.l1 * c1 + p.l2 * c12
@@ -155,7 +178,7 @@ def end_effector_position(q: ArrayLike, params: ScaraParameters, *, printed: boo
     Corrected: P_x = l1 C1 + l2 C12, P_y = l1 S1 + l2 S12, P_z = d3 = d3_offset + Δd3.
     Printed (A.6): P_y = l2 C12 + l1 S1.
     """
-    c1, s1, _, _, c12, s12, q3 = _trig(q)
+    c1, s1, _, _, c12, s12, q3 = _trig(q, params)
     p = params
     py = p.l2 * c12 + p.l1 * s1 if printed else p.l1 * s1 + p.l2 * s12
     return np.stack([p.l1 * c1 + p.l2 * c12, py, p.d3_offset + q3], axis=-1)
@@ -166,7 +189,7 @@ def end_effector_rotation(q: ArrayLike, params: ScaraParameters, *, printed: boo
 
     Corrected: Rz(θ1 + θ2). Printed (A.6): third row r31 = S12, r32 = C12, r33 = 1.
     """
-    _, _, _, _, c12, s12, _ = _trig(q)
+    _, _, _, _, c12, s12, _ = _trig(q, params)
     z, o = np.zeros_like(c12), np.ones_like(c12)
     third = [s12, c12, o] if printed else [z, z, o]
     return _matrix([[c12, -s12, z], [s12, c12, z], third], c12)
@@ -185,7 +208,7 @@ def link_mass_matrix(q: ArrayLike, params: ScaraParameters, *, printed: bool = F
     Printed: D11 has m2 l2² where m3 l2² belongs; D12 reads
     m2 l2²/3 + ½ m2 l2 l2 C2 + m3 l2² + m3 l2 l2 (no C2).
     """
-    _, _, c2, _, _, _, q3 = _trig(q)
+    _, _, c2, _, _, _, q3 = _trig(q, params)
     p = params
     l1, l2, m1, m2, m3 = p.l1, p.l2, p.m1, p.m2, p.m3
     z = np.zeros_like(c2)
@@ -218,7 +241,7 @@ def mass_matrix(q: ArrayLike, params: ScaraParameters, *, printed: bool = False)
     """
     if not printed:
         return link_mass_matrix(q, params) + np.diag(params.armature)
-    _, _, c2, _, _, _, _ = _trig(q)
+    _, _, c2, _, _, _, _ = _trig(q, params)
     p = params
     D = link_mass_matrix(q, params, printed=True) + np.diag(p.armature)  # D11: A.42's + N1² J1
     D[..., 0, 1] = D[..., 1, 0]  # (A.44) prints for D12 what (A.42) prints for D21
@@ -241,7 +264,7 @@ def coriolis_centrifugal(
     Printed: the q̇2² term of h1 and the q̇1² term of h2 carry (½ m2 - m3) instead of
     (½ m2 + m3); the Christoffel symbols (2.34)-(2.35) themselves are right.
     """
-    _, _, _, s2, _, _, _ = _trig(q)
+    _, _, _, s2, _, _, _ = _trig(q, params)
     va = as_joint_array(v, "v")
     p = params
     w1, w2 = va[..., 0], va[..., 1]
@@ -263,7 +286,7 @@ def gravity(q: ArrayLike, params: ScaraParameters, *, printed: bool = False) -> 
     revolute axes are vertical and feel no gravity. Printed: (0, 0, -9.8062), an acceleration
     in [m/s²] with the sign of the gravity vector, not a generalised force.
     """
-    _, _, _, _, _, _, q3 = _trig(q)
+    _, _, _, _, _, _, q3 = _trig(q, params)
     value = -THESIS_G0 if printed else params.m3 * params.g0
     z = np.zeros_like(q3)
     return np.stack([z, z, z + value], axis=-1)
@@ -288,6 +311,7 @@ def friction(v: ArrayLike, params: ScaraParameters, *, printed: bool = False) ->
     multiplied by N once, a velocity-proportional one twice). Printed:
     f_i = N_i² (f_v,i q̇_i + f_c,i sign(q̇_i)). sign(0) = 0: no dry friction at rest.
     """
+    _check_params(params)
     return joint_friction(as_joint_array(v, "v"), *_friction_coefficients(params, printed))
 
 
@@ -302,8 +326,14 @@ def inverse_dynamics(
     the validation of trusted float64 arrays of equal shape (inner loops).
     """
     if check:
+        _check_params(params)
         qa, va, aa = as_joint_array(q, "q"), as_joint_array(v, "v"), as_joint_array(a, "a")
-        qa, va, aa = np.broadcast_arrays(qa, va, aa)
+        try:
+            qa, va, aa = np.broadcast_arrays(qa, va, aa)
+        except ValueError as e:
+            raise StateError(
+                f"q, v and a must broadcast together, got shapes {qa.shape}, {va.shape}, {aa.shape}"
+            ) from e
     else:
         qa, va, aa = cast(Array, q), cast(Array, v), cast(Array, a)
     p = params
@@ -323,6 +353,11 @@ def inverse_dynamics(
     tau[..., 0] += d11 * a1 + d12 * a2 - H * (2.0 * w1 * w2 + w2 * w2)
     tau[..., 1] += d12 * a1 + d22 * a2 + H * (w1 * w1)
     tau[..., 2] += (m3 + j3) * aa[..., 2] + m3 * p.g0
+    if check and not np.all(np.isfinite(tau)):
+        raise StateError(
+            f"the efforts overflow for this state (max |v| = {np.abs(va).max():.3g}, "
+            f"max |a| = {np.abs(aa).max():.3g}): give physically meaningful values"
+        )
     return tau
 
 
@@ -368,6 +403,7 @@ def inverse_kinematics(position: ArrayLike, params: ScaraParameters, *, printed:
         If a target is out of reach: √(x² + y²) outside [|l1 - l2|, l1 + l2], or
         z - d3_offset outside the prismatic joint's limits (thesis §2.2, step 8).
     """
+    _check_params(params)
     pos = as_joint_array(position, "position")
     p = params
     x, y, zc = pos[..., 0], pos[..., 1], pos[..., 2]

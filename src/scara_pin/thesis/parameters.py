@@ -35,6 +35,7 @@ import numpy as np
 from lxml import etree
 from numpy.typing import NDArray
 
+from ..core.arrays import is_finite_number
 from ..core.exceptions import ModelStructureError, ParameterError
 from ..model.urdf_io import parse_xml, read_urdf, yourdfpy_robot
 
@@ -170,10 +171,16 @@ class ScaraParameters:
 
     def with_payload(self, mass: float) -> ScaraParameters:
         """Return a copy with ``mass`` [kg] added to the end-effector point mass m3."""
+        if not is_finite_number(mass):
+            raise ParameterError(f"with_payload: mass must be a finite number of kg, got {mass!r}")
         return replace(self, m3=self.m3 + float(mass))
 
     def with_mass_error(self, fraction: float) -> ScaraParameters:
         """Return a copy with the link masses m1, m2 scaled by ``1 + fraction``."""
+        if not is_finite_number(fraction):
+            raise ParameterError(
+                f"with_mass_error: fraction must be a finite number (0.1 = +10 %), got {fraction!r}"
+            )
         return replace(self, m1=self.m1 * (1.0 + fraction), m2=self.m2 * (1.0 + fraction))
 
     @classmethod

@@ -27,7 +27,9 @@ imported when this module is.
 
 from __future__ import annotations
 
+import ast
 import itertools
+import math
 import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -37,7 +39,9 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from ..core.exceptions import MissingDependencyError, ParameterError
+from ..core.arrays import as_joint_array, is_finite_number
+from ..core.exceptions import MissingDependencyError, ParameterError, ScaraPinError, StateError
+from ..core.limits import check_limit
 
 try:
     import sympy as sp
@@ -59,6 +63,7 @@ __all__ = [
     "derive",
     "dh_matrix",
     "is_zero",
+    "parse",
     "simplify",
     "thesis_chain",
     "thesis_symbols",
@@ -77,11 +82,196 @@ Q_PRISMATIC = sp.Matrix([[0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 1], [0, 0, 0, 0]]
 """Premultiplication matrix Q of a prismatic joint: ∂T/∂d = Q T (eq. 2.32, standard DH)."""
 
 
-def _sym(value: Any, what: str) -> Any:
+_FUNCTIONS: dict[str, Any] = {
+    name: getattr(sp, name)
+    for name in ("sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "exp", "log", "sign", "Abs")
+}
+_CONSTANTS: dict[str, Any] = {"pi": sp.pi, "E": sp.E, "I": sp.I}
+_BINARY: dict[type[ast.operator], Callable[[Any, Any], Any]] = {
+    ast.Add: lambda a, b: a + b,
+    ast.Sub: lambda a, b: a - b,
+    ast.Mult: lambda a, b: a * b,
+    ast.Div: lambda a, b: a / b,
+    ast.Pow: lambda a, b: a**b,
+}
+_NON_FINITE = (sp.nan, sp.oo, -sp.oo, sp.zoo)
+
+
+def parse(text: str, names: Mapping[str, Any] | None = None, *, what: str = "expression") -> Any:
+    """Read an expression (or nested lists of them) from text, without evaluating any Python.
+
+    ``sympy.sympify`` runs its text through Python's ``eval``: a string from a notebook, a file
+    or a user can execute code. This reader walks the syntax tree instead and accepts only
+    numbers, names, ``+ - * / **``, calls of ``sin cos tan asin acos atan atan2 sqrt exp log sign
+    Abs`` (and of callables in ``names``), ``pi``, ``E``, ``I`` and ``[...]`` lists for matrices.
+
+    Parameters
+    ----------
+    text : str
+        E.g. ``"m2*l1*l2*cos(q2)"`` or ``"[[1, 0], [0, 1]]"``.
+    names : mapping, optional
+        What a name means (a symbol, an expression or a function); other names become plain
+        ``sympy.Symbol`` s, as with ``sympify``.
+    what : str
+        What the text is, for error messages.
+
+    Returns
+    -------
+    sympy expression, or nested lists of them for list text
+
+    Raises
+    ------
+    ParameterError
+        For text that is not such an expression (attribute access, keywords, strings, ...) or
+        that produces NaN or infinity.
+    LimitExceededError
+        For text longer than the ``expression_chars`` limit, or whose expansion would exceed
+        ``expression_terms``.
+    """
+    if not isinstance(text, str):
+        raise ParameterError(f"{what} must be text (str), got {type(text).__name__}")
+    check_limit("expression_chars", len(text), f"{what} ({len(text)} characters)")
     try:
-        return sp.sympify(value)
-    except (sp.SympifyError, TypeError) as e:
-        raise ParameterError(f"{what} must be a number or a SymPy expression, got {value!r}") from e
+        tree = ast.parse(text.strip(), mode="eval")
+        out = _from_ast(tree.body, dict(names or {}), what)
+    except ScaraPinError:
+        raise
+    except (SyntaxError, ValueError, RecursionError, MemoryError) as e:
+        raise ParameterError(f"{what} {text[:80]!r} is not a readable expression: {e}") from e
+    except (TypeError, ArithmeticError, sp.SympifyError) as e:
+        raise ParameterError(f"{what} {text[:80]!r} cannot be evaluated: {type(e).__name__}: {e}") from e
+    return out if isinstance(out, list) else _checked(out, what, text)
+
+
+def _from_ast(node: ast.AST, names: dict[str, Any], what: str) -> Any:
+    if isinstance(node, ast.Constant) and type(node.value) in (int, float):
+        return sp.Integer(node.value) if isinstance(node.value, int) else sp.Float(node.value)
+    if isinstance(node, ast.Name):
+        if node.id in names:
+            return names[node.id]
+        return _CONSTANTS.get(node.id) or _FUNCTIONS.get(node.id) or sp.Symbol(node.id)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        value = _from_ast(node.operand, names, what)
+        return -value if isinstance(node.op, ast.USub) else value
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+        left, right = _from_ast(node.left, names, what), _from_ast(node.right, names, what)
+        if isinstance(node.op, ast.Pow) and isinstance(right, sp.Integer):
+            _check_power(left, right, what)
+        return _BINARY[type(node.op)](left, right)
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
+        fn = _from_ast(node.func, names, what)
+        if callable(fn) and not isinstance(fn, sp.Basic):
+            return fn(*(_from_ast(a, names, what) for a in node.args))
+    if isinstance(node, (ast.List, ast.Tuple)):
+        return [_from_ast(e, names, what) for e in node.elts]
+    raise ParameterError(
+        f"{what}: {ast.unparse(node)[:80]!r} is not allowed; use numbers, names, + - * / **, "
+        f"calls of {', '.join(_FUNCTIONS)} and [...] lists"
+    )
+
+
+def _check_power(base: Any, exp: Any, what: str) -> None:
+    """Refuse an integer power whose exact value or expansion would be enormous."""
+    if isinstance(base, sp.Rational) and abs(base) not in (0, 1):  # exact: the digits are computed
+        size = max(abs(base.p).bit_length(), base.q.bit_length()) * math.log10(2)
+        digits = float(min(abs(int(exp)), 10**300)) * size
+        check_limit(
+            "expression_chars", digits, f"{what}: the exact power {base}**{exp} ({digits:.3g} digits)"
+        )
+    elif isinstance(base, sp.Basic) and not isinstance(base, sp.Number):
+        check_limit("expression_terms", _terms(base**exp), f"{what}: the power ({base})**{exp} expanded")
+
+
+def _terms(expr: Any) -> float:
+    """Estimated number of terms of ``expr`` once SymPy multiplies it out (an upper bound).
+
+    Sums add, products multiply, an integer power n of k terms has C(k + n - 1, n), sin/cos of
+    a sum of k (integer multiples counted) 2^(k-1) times its argument's; a root or denominator
+    stays one factor, and its base counts as an expression of its own (the largest counts).
+    """
+    inner: list[float] = []
+    top = _count(expr, inner)
+    return max([top, *inner])
+
+
+def _count(expr: Any, inner: list[float]) -> float:
+    cap = 1e300
+    if not isinstance(expr, sp.Basic) or not expr.args or isinstance(expr, sp.Number):
+        return 1.0
+    if isinstance(expr, sp.Add):
+        return min(sum(_count(a, inner) for a in expr.args), cap)
+    if isinstance(expr, sp.Mul):
+        return min(math.prod(_count(a, inner) for a in expr.args), cap)
+    if isinstance(expr, sp.Pow):
+        base, n = _count(expr.base, inner), expr.exp
+        if isinstance(n, sp.Integer) and n > 1:  # multinomial: C(base + n - 1, n) terms
+            log_terms = math.lgamma(base + int(n)) - math.lgamma(base) - math.lgamma(int(n) + 1)
+            return min(math.exp(min(log_terms, 690.0)), cap)
+        if isinstance(n, sp.Integer) and n == 1:
+            return base
+        inner.append(base)
+        return 1.0
+    if isinstance(expr, sp.sin | sp.cos | sp.tan):  # expand_trig: sums and integer multiples
+        k = 0.0
+        for a in sp.Add.make_args(expr.args[0]):
+            c = a.as_coeff_Mul()[0]
+            k += float(min(abs(c), 1e6)) if isinstance(c, sp.Integer) else 1.0
+        return min(2.0 ** min(k - 1.0, 1000.0) * _count(expr.args[0], inner), cap)
+    for a in expr.args:
+        inner.append(_count(a, inner))
+    return 1.0
+
+
+def _checked(expr: Any, what: str, value: Any) -> Any:
+    """``expr`` if it is a finite scalar expression within the ``expression_terms`` limit."""
+    if isinstance(expr, sp.MatrixBase | sp.NDimArray) or not isinstance(expr, sp.Expr):
+        raise ParameterError(
+            f"{what} must be a number or a scalar SymPy expression, got {type(value).__name__}: {value!r:.80}"
+        )
+    if expr.has(*_NON_FINITE):
+        raise ParameterError(f"{what} must be finite, got {expr}: NaN and infinities have no meaning here")
+    check_limit("expression_terms", _terms(expr), f"{what} (multiplied out)")
+    return expr
+
+
+def _sym(value: Any, what: str) -> Any:
+    """One scalar input as a SymPy expression: text is :func:`parse` d, never ``eval`` uated."""
+    if isinstance(value, str):
+        return parse(value, what=what)
+    if isinstance(value, bool) or value is None:
+        raise ParameterError(f"{what} must be a number or a SymPy expression, got {value!r}")
+    try:
+        expr = sp.sympify(value, strict=True)
+    except (sp.SympifyError, TypeError, ValueError) as e:
+        raise ParameterError(
+            f"{what} must be a number or a SymPy expression, got {type(value).__name__}: {value!r:.80}"
+        ) from e
+    return _checked(expr, what, value)
+
+
+def _sym_matrix(value: Any, what: str) -> Any:
+    """Return a matrix (or vector) input as an immutable SymPy matrix of checked entries."""
+    if isinstance(value, str):
+        value = parse(value, what=what)
+    if isinstance(value, sp.MatrixBase):
+        rows: Any = value.tolist()
+    elif isinstance(value, np.ndarray):
+        rows = value.tolist()
+    elif isinstance(value, list | tuple):
+        rows = [list(r) if isinstance(r, list | tuple | np.ndarray | sp.MatrixBase) else [r] for r in value]
+    else:
+        raise ParameterError(
+            f"{what} must be a matrix or a (nested) list of numbers or expressions, "
+            f"got {type(value).__name__}: {value!r:.80}"
+        )
+    if not isinstance(rows, list) or any(not isinstance(r, list) for r in rows):
+        rows = [[r] for r in (rows if isinstance(rows, list) else [rows])]
+    if len({len(r) for r in rows}) > 1:
+        raise ParameterError(f"{what} must be rectangular, got rows of lengths {[len(r) for r in rows]}")
+    entries = [[_sym(e, f"{what}[{i + 1},{j + 1}]") for j, e in enumerate(r)] for i, r in enumerate(rows)]
+    if not entries or not entries[0]:
+        raise ParameterError(f"{what} must have at least one entry, got {value!r:.80}")
+    return sp.ImmutableMatrix(entries)
 
 
 @dataclass(frozen=True)
@@ -131,8 +321,8 @@ class LinkInertia:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass", _sym(self.mass, "LinkInertia.mass"))
-        com = sp.Matrix(self.com)
-        inertia = sp.Matrix(self.inertia)
+        com = _sym_matrix(self.com, "LinkInertia.com")
+        inertia = _sym_matrix(self.inertia, "LinkInertia.inertia")
         if com.shape != (3, 1) or inertia.shape != (3, 3):
             raise ParameterError(
                 f"LinkInertia needs com of 3 entries and a 3x3 inertia, got {com.shape} and {inertia.shape}"
@@ -202,26 +392,34 @@ class SerialChain:
     coulomb_friction: Sequence[Any] | None = None
 
     def __post_init__(self) -> None:
+        for name, kind in (("rows", DHRow), ("links", LinkInertia)):
+            value = getattr(self, name)
+            if not isinstance(value, list | tuple) or not all(isinstance(x, kind) for x in value):
+                raise ParameterError(
+                    f"SerialChain.{name} must be a list or tuple of {kind.__name__}, got {value!r:.80}"
+                )
         n = len(self.rows)
         if n == 0 or len(self.links) != n:
             raise ParameterError(
                 f"SerialChain needs one LinkInertia per DHRow, got {n} rows and {len(self.links)} links"
             )
+        check_limit("chain_joints", n, f"a SerialChain of {n} joints")
         if self.convention not in ("standard", "modified"):
             raise ParameterError(f"convention must be 'standard' or 'modified', got {self.convention!r}")
         object.__setattr__(self, "rows", tuple(self.rows))
         object.__setattr__(self, "links", tuple(self.links))
         g = (0, 0, -sp.Symbol("g0", positive=True)) if self.gravity is None else self.gravity
-        gm = sp.Matrix(g)
+        gm = _sym_matrix(g, "gravity")
         if gm.shape != (3, 1):
             raise ParameterError(f"gravity must have 3 entries, got {gm.shape}")
         object.__setattr__(self, "gravity", sp.ImmutableMatrix(gm))
         for name in ("gear_ratio", "rotor_inertia", "viscous_friction", "coulomb_friction"):
             value = getattr(self, name)
             if value is not None:
-                if len(value) != n:
-                    raise ParameterError(f"{name} needs {n} entries (one per joint), got {len(value)}")
-                object.__setattr__(self, name, tuple(_sym(v, name) for v in value))
+                if not isinstance(value, list | tuple | np.ndarray) or len(value) != n:
+                    got = len(value) if isinstance(value, list | tuple | np.ndarray) else repr(value)
+                    raise ParameterError(f"{name} needs {n} entries (one per joint), got {got}")
+                object.__setattr__(self, name, tuple(_sym(v, f"{name}[{i}]") for i, v in enumerate(value)))
 
     @property
     def dof(self) -> int:
@@ -278,9 +476,10 @@ def simplify(expr: Any) -> Any:
         sin/cos of the joint angles are folded back into C12, S12 form; expressions with roots
         or inverse trigonometric functions are only expanded. Matrices entry by entry.
     """
-    if isinstance(expr, sp.MatrixBase):
-        return sp.ImmutableMatrix(expr.shape[0], expr.shape[1], [_simplify_scalar(x) for x in expr])
-    return _simplify_scalar(sp.sympify(expr))
+    if isinstance(expr, sp.MatrixBase | list | tuple | np.ndarray):
+        m = _sym_matrix(expr, "simplify's argument")
+        return sp.ImmutableMatrix(m.shape[0], m.shape[1], [_simplify_scalar(x) for x in m])
+    return _simplify_scalar(_sym(expr, "simplify's argument"))
 
 
 @cache
@@ -300,7 +499,7 @@ def is_zero(expr: Any) -> bool:
 
     A non-zero value at a fixed random point proves ≠ 0 first (fast path).
     """
-    expr = sp.sympify(expr)
+    expr = _sym(expr, "is_zero's argument")
     if _numerically_nonzero(expr):
         return False
     return bool(_canonical(expr) == 0)
@@ -352,6 +551,10 @@ class Derivation:
     """
 
     def __init__(self, chain: SerialChain, *, simplified: bool = True) -> None:
+        if not isinstance(chain, SerialChain):
+            raise ParameterError(
+                f"a Derivation needs a SerialChain (e.g. thesis_chain()), got {type(chain).__name__}"
+            )
         self.chain = chain
         n = chain.dof
         self.q = tuple(sp.Symbol(f"q{i}", real=True) for i in range(1, n + 1))
@@ -386,7 +589,10 @@ class Derivation:
 
     def transform(self, a: int, b: int) -> Any:
         """T_b^a, frame b in frame a (0 ≤ a ≤ b ≤ n): the product of links a+1..b."""
-        if not 0 <= a <= b <= self.n:
+        if (
+            not all(isinstance(x, int) and not isinstance(x, bool) for x in (a, b))
+            or not 0 <= a <= b <= self.n
+        ):
             raise ParameterError(f"T_b^a needs 0 <= a <= b <= {self.n}, got a={a}, b={b}")
         T = sp.eye(4)
         for A in self.link_transforms[a:b]:
@@ -395,6 +601,8 @@ class Derivation:
 
     def premultiplier(self, j: int) -> Any:
         """Q_j of joint j (eqs. 2.25, 2.32): revolute or prismatic."""
+        if isinstance(j, bool) or not isinstance(j, int) or not 1 <= j <= self.n:
+            raise ParameterError(f"Q_j needs a joint 1 <= j <= {self.n}, got {j!r}")
         return Q_REVOLUTE if self.chain.rows[j - 1].joint == "revolute" else Q_PRISMATIC
 
     @cached_property
@@ -592,10 +800,18 @@ class Derivation:
             returns ``(..., r, c)`` for a matrix (``(..., r)`` for a column), ``(...)`` for a
             scalar. Missing parameters raise :class:`ParameterError`.
         """
-        value = getattr(self, expr) if isinstance(expr, str) else expr
+        if isinstance(expr, str):
+            if expr not in _QUANTITIES:
+                raise ParameterError(f"lambdify: unknown quantity {expr!r}; choose one of {_QUANTITIES}")
+            value = getattr(self, expr)
+        elif isinstance(expr, sp.MatrixBase | list | np.ndarray):
+            value = _sym_matrix(expr, "lambdify's expression")
+        elif isinstance(expr, sp.NDimArray):
+            value = expr
+        else:
+            value = _sym(expr, "lambdify's expression")
         if isinstance(value, tuple):
             value = sp.Array([sp.Array(m.tolist()) for m in value])
-        value = sp.sympify(value)
         shape = tuple(value.shape) if hasattr(value, "shape") else ()
         column = len(shape) == 2 and shape[1] == 1
         entries = list(sp.Array(value).reshape(int(np.prod(shape)))) if shape else [value]
@@ -608,19 +824,20 @@ class Derivation:
             missing = [s.name for s in params if s.name not in values]
             if missing:
                 raise ParameterError(f"missing parameter values {missing}; pass them by name, e.g. l1=0.5")
-            qa = np.asarray(q, dtype=np.float64)
-            if qa.shape[-1:] != (n,):
-                raise ParameterError(f"q must have shape (..., {n}), got {qa.shape}")
-            va = (
-                np.zeros_like(qa)
-                if qd is None
-                else np.broadcast_to(np.asarray(qd, dtype=np.float64), qa.shape)
+            bad = {k: v for k, v in values.items() if not is_finite_number(v)}
+            if bad:
+                raise ParameterError(f"parameter values must be finite real numbers, got {bad}")
+            qa = _joint_values(q, "q", n)
+            va, aa = (
+                np.zeros_like(qa) if x is None else _joint_values(x, name, n)
+                for x, name in ((qd, "qd"), (qdd, "qdd"))
             )
-            aa = (
-                np.zeros_like(qa)
-                if qdd is None
-                else np.broadcast_to(np.asarray(qdd, dtype=np.float64), qa.shape)
-            )
+            try:
+                va, aa = np.broadcast_to(va, qa.shape), np.broadcast_to(aa, qa.shape)
+            except ValueError as e:
+                raise ParameterError(
+                    f"qd and qdd must broadcast to q's shape {qa.shape}, got {va.shape} and {aa.shape}"
+                ) from e
             args = [*np.moveaxis(qa, -1, 0), *np.moveaxis(va, -1, 0), *np.moveaxis(aa, -1, 0)]
             out = fn(*args, *(float(values[s.name]) for s in params))
             stacked = np.stack(
@@ -632,6 +849,31 @@ class Derivation:
             return full[..., 0] if column else full
 
         return evaluate
+
+
+def _joint_values(x: Any, name: str, n: int) -> Array:
+    """``x`` as a finite float array of shape ``(..., n)`` (ParameterError otherwise)."""
+    try:
+        return as_joint_array(x, name, n=n)
+    except StateError as e:
+        raise ParameterError(str(e)) from e
+
+
+_QUANTITIES = (
+    "link_transforms",
+    "transforms",
+    "pseudo_inertia",
+    "D",
+    "D_jacobian",
+    "com_positions",
+    "h",
+    "potential",
+    "g",
+    "motor_inertia",
+    "friction",
+    "tau",
+)
+"""Attributes of a :class:`Derivation` that :meth:`Derivation.lambdify` takes by name."""
 
 
 def derive(chain: SerialChain, *, simplified: bool = True) -> Derivation:
@@ -802,8 +1044,10 @@ def _hiding_candidates(expr: Any, variables: set[Any], ones: set[Any]) -> list[t
     return out
 
 
-def _hidden_when(diff: Any, variables: set[Any], ones: set[Any]) -> tuple[str, ...]:
+def _hidden_when(diff: Any, variables: set[Any], ones: set[Any], index: Index) -> tuple[str, ...]:
     single = _hiding_candidates(diff, variables, ones)
+    tries = len(single) * (len(single) + 1) // 2
+    check_limit("hiding_checks", tries, f"compare's search for equalities hiding entry {list(index)}")
     found = tuple(name for name, sub in single if is_zero(diff.xreplace(sub)))
     if found:
         return found
@@ -816,8 +1060,21 @@ def _hidden_when(diff: Any, variables: set[Any], ones: set[Any]) -> tuple[str, .
     return tuple(pairs)
 
 
-def _entries(value: Any) -> list[tuple[Index, Any]]:
-    v = sp.sympify(value) if not isinstance(value, (list, tuple)) else sp.Matrix(value)
+def _value(value: Any, what: str) -> Any:
+    """Return a scalar, matrix or N-dimensional array input, its entries checked (text parsed)."""
+    if isinstance(value, str):
+        value = parse(value, what=what)
+    if isinstance(value, sp.NDimArray):
+        for e in sp.flatten(value.tolist()):
+            _checked(e, f"an entry of {what}", e)
+        return value
+    if isinstance(value, sp.MatrixBase | list | tuple | np.ndarray):
+        return _sym_matrix(value, what)
+    return _sym(value, what)
+
+
+def _entries(value: Any, what: str) -> list[tuple[Index, Any]]:
+    v = _value(value, what)
     if isinstance(v, sp.MatrixBase):
         return [((r + 1, c + 1), v[r, c]) for r in range(v.rows) for c in range(v.cols)]
     if isinstance(v, sp.NDimArray):
@@ -839,13 +1096,15 @@ def compare(
 
     Parameters
     ----------
-    printed, derived : sympy matrix, nested list or scalar expression
+    printed, derived : sympy matrix, nested list, scalar expression or text
         Same shape. Use the derivation's symbols (q1.., qd1.., parameters) in ``printed``.
-    variables : iterable of sympy.Symbol
-        Symbols that are not parameters (joint variables); never used in hiding equalities.
-        Symbols named ``q<k>``, ``qd<k>``, ``qdd<k>`` are always treated as variables.
-    ones : iterable of sympy.Symbol
-        Parameters for which ``s = 1`` is a meaningful hiding value (e.g. gear ratios).
+        Text is read by :func:`parse` (never evaluated as Python).
+    variables : iterable of sympy.Symbol or str
+        Symbols (or their names) that are not parameters (joint variables); never used in
+        hiding equalities. Symbols named ``q<k>``, ``qd<k>``, ``qdd<k>`` are always variables.
+    ones : iterable of sympy.Symbol or str
+        Parameters (or their names) for which ``s = 1`` is a meaningful hiding value (e.g. gear
+        ratios).
     substitutions : mapping, optional
         Applied to ``printed`` first (e.g. reading an OCR artefact).
 
@@ -860,25 +1119,56 @@ def compare(
     Raises
     ------
     ParameterError
-        If the shapes differ.
+        If the shapes differ, or an input is not a finite expression (NaN, infinities, text
+        that is not an expression, objects SymPy cannot read).
+    LimitExceededError
+        If an entry is too large to expand (``expression_terms``) or has too many candidate
+        hiding equalities (``hiding_checks``).
     """
-    p_entries, d_entries = _entries(printed), _entries(derived)
+    p_entries, d_entries = _entries(printed, "printed"), _entries(derived, "derived")
     if [i for i, _ in p_entries] != [i for i, _ in d_entries]:
+        shapes = [
+            max(i, default=()) if i else () for i in ([i for i, _ in p_entries], [i for i, _ in d_entries])
+        ]
         raise ParameterError(
-            f"printed and derived must have the same shape, got {len(p_entries)} and {len(d_entries)} entries"
+            f"printed and derived must have the same shape, got {len(p_entries)} and {len(d_entries)} "
+            f"entries (last indices {shapes[0]} and {shapes[1]})"
         )
-    sub = dict(substitutions or {})
-    ones_set = set(ones)
+    if substitutions is not None and not isinstance(substitutions, Mapping):
+        raise ParameterError(f"substitutions must be a mapping, got {type(substitutions).__name__}")
+    sub = {
+        _sym(k, "a substitutions key"): _sym(v, f"substitutions[{k}]")
+        for k, v in (substitutions or {}).items()
+    }
+    one_names, variable_names = _names(ones, "ones"), _names(variables, "variables")
     out = []
     for (idx, p), (_, d) in zip(p_entries, d_entries, strict=True):
-        p = sp.sympify(p).xreplace(sub) if sub else sp.sympify(p)
+        p = p.xreplace(sub) if sub else p
         diff = simplify(p - d)
         free = diff.free_symbols
-        var = set(variables) | {s for s in free if _VARIABLE.fullmatch(s.name)}
+        var = {s for s in free if s.name in variable_names or _VARIABLE.fullmatch(s.name)}
         zero = bool(diff == 0) or is_zero(diff)
-        hidden = () if zero else _hidden_when(diff, var, ones_set)
+        ones_set = {s for s in free if s.name in one_names}
+        hidden = () if zero else _hidden_when(diff, var, ones_set, idx)
         out.append(EntryComparison(idx, p, d, diff, zero, hidden))
     return Comparison(tuple(out))
+
+
+def _names(symbols: Iterable[Any], what: str) -> set[str]:
+    """Names of compare's ``variables`` or ``ones``: symbols, or their names as text."""
+    if isinstance(symbols, str | sp.Basic):
+        symbols = [symbols]
+    out = set()
+    for s in symbols:
+        if isinstance(s, sp.Symbol):
+            out.add(s.name)
+        elif isinstance(s, str) and s.isidentifier():
+            out.add(s)
+        else:
+            raise ParameterError(
+                f"{what} must hold SymPy symbols or their names, got {type(s).__name__}: {s!r:.80}"
+            )
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -887,13 +1177,13 @@ def compare(
 
 def to_latex(value: Any, name: str | None = None) -> str:
     """LaTeX of a derived matrix or expression, ``name = ...`` when a name is given."""
-    body = sp.latex(sp.sympify(value))
+    body = sp.latex(_value(value, "to_latex's value"))
     return f"{name} = {body}" if name else body
 
 
 def to_markdown(value: Any, name: str | None = None) -> str:
     """Markdown table of a matrix (entries as inline code), or one inline expression."""
-    v = sp.sympify(value)
+    v = _value(value, "to_markdown's value")
     title = f"**{name}**\n\n" if name else ""
     if not isinstance(v, sp.MatrixBase):
         return f"{title}`{sp.sstr(v)}`\n"
@@ -911,14 +1201,19 @@ def to_markdown(value: Any, name: str | None = None) -> str:
 
 
 def _number(value: Any, values: Mapping[str, float], what: str) -> float:
-    expr = sp.sympify(value)
+    expr = _sym(value, what)
     expr = expr.xreplace({s: sp.Float(values[s.name]) for s in expr.free_symbols if s.name in values})
+    if expr.free_symbols:
+        raise ParameterError(f"{what} = {value} needs values for {sorted(map(str, expr.free_symbols))}")
+    if expr.has(*_NON_FINITE):
+        raise ParameterError(f"{what} = {value} is not finite at these values ({expr})")
     try:
-        return float(expr)
+        x = float(expr)
     except TypeError as e:
-        raise ParameterError(
-            f"{what} = {value} needs values for {sorted(map(str, expr.free_symbols))}"
-        ) from e
+        raise ParameterError(f"{what} = {value} is not a real number at these values: {expr}") from e
+    if not math.isfinite(x):
+        raise ParameterError(f"{what} = {value} is not finite at these values ({x})")
+    return x
 
 
 def _fmt(x: float) -> str:
@@ -938,8 +1233,22 @@ def urdf_from_chain(chain: SerialChain, values: Mapping[str, float], *, name: st
     Raises
     ------
     ParameterError
-        If a symbol of the chain has no value.
+        If a symbol of the chain has no value, a value is not a finite real number, an entry
+        is not finite at these values, or ``name`` is not a plain robot name.
     """
+    if not isinstance(chain, SerialChain):
+        raise ParameterError(f"urdf_from_chain needs a SerialChain, got {type(chain).__name__}")
+    if not isinstance(values, Mapping):
+        raise ParameterError(
+            f"values must be a mapping of symbol name to number, got {type(values).__name__}"
+        )
+    bad = {k: v for k, v in values.items() if not isinstance(k, str) or not is_finite_number(v)}
+    if bad:
+        raise ParameterError(f"values must map symbol names (str) to finite real numbers, got {bad}")
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_][\w.-]{0,127}", name):
+        raise ParameterError(
+            f"name must be a robot name of letters, digits, '_', '.', '-' (at most 128), got {name!r:.80}"
+        )
     rpy_of = _rpy
     parts = [f'<robot name="{name}">', '  <link name="link0"/>']
     prev = sp.eye(4)  # placement of frame i-1 (DH) in URDF link i-1

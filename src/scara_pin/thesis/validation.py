@@ -63,7 +63,8 @@ QUANTITIES = (
 
 def random_states(params: ScaraParameters, samples: int, seed: int) -> tuple[Array, Array]:
     """Seeded joint positions within the limits and velocities within the speed limits."""
-    rng = np.random.default_rng(seed)
+    samples = check_count("samples", samples, limit="check_states")
+    rng = np.random.default_rng(check_count("seed", seed, minimum=0))
     lo, hi = np.asarray(params.position_lower), np.asarray(params.position_upper)
     vmax = np.asarray(params.velocity_limit)
     q = rng.uniform(lo, hi, size=(samples, 3))
@@ -127,6 +128,8 @@ def closed_form_value(robot: Robot, quantity: str, q: Array, v: Array, *, printe
     ``inverse_kinematics`` is solved for the Pinocchio positions of ``q`` and its two
     solutions are mapped back through Pinocchio's forward kinematics, ``(B, 2, 3)``.
     """
+    if quantity not in QUANTITIES:
+        raise ParameterError(f"unknown quantity {quantity!r}; choose one of {QUANTITIES}")
     p = robot.params
     if quantity == "coriolis_centrifugal":
         return cf.coriolis_centrifugal(q, v, p, printed=printed)
