@@ -64,7 +64,7 @@ class Limit:
 LIMITS: dict[str, Limit] = {
     lim.name: lim
     for lim in (
-        Limit("urdf_bytes", 16 * 2**20, "bytes", "size of a URDF file or text (UR5: 20 kB)"),
+        Limit("urdf_bytes", 16 * 2**20, "bytes", "size of a URDF file or text (UR5: 13 kB)"),
         Limit(
             "urdf_elements",
             200_000,
@@ -76,7 +76,7 @@ LIMITS: dict[str, Limit] = {
             "urdf_joints",
             100,
             "moving joints",
-            "non-fixed joints of a URDF: Pinocchio's Data takes about 64 B × nv³ (68 MB at 100)",
+            "non-fixed joints of a URDF: Pinocchio's Data of a chain takes 5 MB at 50, 36 MB at 100",
         ),
         Limit("spec_bytes", 2**20, "bytes", "size of a sweep spec (TOML) file"),
         Limit(
@@ -98,7 +98,7 @@ LIMITS: dict[str, Limit] = {
             "steps",
             2_000_000,
             "steps",
-            "integration steps of one run, duration / dt (about 200 MB of records)",
+            "integration steps of one run, duration / dt (the thesis arm at dt 1 ms: 300 MB of records)",
         ),
         Limit(
             "batch_robots",

@@ -19,16 +19,16 @@ Construction checks that every point of each universe has a membership >= 1e-6, 
 some rule weights are 0 under ``wtaver``, that the weighted firing stays positive on a grid of
 the input plane, so ``u`` is finite everywhere.
 
-Two evaluation paths agree to ~1e-15. The *general* path works for any terms, weights and
-defuzzifier, with
-``(n1 * n2, N)`` firing arrays. The *fast* path is used automatically when both inputs are
-Ruspini partitions of triangles and shoulders with breakpoints at the term peaks, all rule
-weights 1 and ``wtaver`` (the thesis case): it finds each point's knot cell and evaluates
-only the 2 x 2 rules that can fire, from precomputed corner tables. Batches larger than
-``_BLOCK`` points are processed block by block (a loop over blocks, not samples) so that the
-temporaries stay in cache. Inputs of at most ``_POINTWISE`` points (one robot's three joints
-in a 1 kHz loop) take the same fast-path arithmetic in Python floats: numpy's per-call cost
-(~0.4 µs per ufunc) would otherwise dominate (measured: 6.7 µs instead of 11.8 µs for three points).
+Two evaluation paths agree to rounding (tested to 1e-12 of the output's size). The *general*
+path works for any terms, weights and defuzzifier, with ``(n1 * n2, N)`` firing arrays. The
+*fast* path is used automatically when both inputs are Ruspini partitions of triangles and
+shoulders with breakpoints at the term peaks, all rule weights 1 and ``wtaver`` (the thesis
+case): it finds each point's knot cell and evaluates only the 2 x 2 rules that can fire, from
+precomputed corner tables. Batches larger than ``_BLOCK`` points are processed block by block
+(a loop over blocks, not samples) so that the temporaries stay in cache. Inputs of at most
+``_POINTWISE`` points (one robot's three joints in a 1 kHz loop) take the same fast-path
+arithmetic in Python floats: numpy's per-call cost (~0.4 µs per ufunc) would otherwise dominate
+(measured: 4.1 µs instead of 23 µs a call for three points, on a shared 2-core machine).
 
 :func:`to_fll` and :func:`to_fis` (also :meth:`TSKFis.to_fll`, :meth:`TSKFis.to_fis`) write a system
 as fuzzylite (FLL) or MATLAB (.fis) text: numbers with ``repr`` (full precision), shoulders as

@@ -137,7 +137,8 @@ class ArmParameters:
         Per joint, where ``viscous`` and ``coulomb`` come from: the URDF's ``<dynamics>`` or an
         assumption (0).
     home : tuple of float
-        A configuration [rad or m] clear of the limits (the centre of default trajectories).
+        A configuration [rad or m] clear of the limits (the centre of default trajectories); unless
+        given to :func:`load_arm`, an assumption: a URDF has none.
     effort_limit : tuple of float
         Joint effort limits from the URDF [N·m or N].
     payload : tuple of (str, float)
