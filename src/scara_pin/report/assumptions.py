@@ -142,8 +142,20 @@ def _text(value: Any) -> str:
     if isinstance(value, (tuple, list)):
         return "(" + ", ".join(_text(v) for v in value) + ")"
     if isinstance(value, dict):
-        return ", ".join(f"{k} = {_text(v)}" for k, v in value.items())
+        return "; ".join(_entry(k, v) for k, v in value.items())
     return str(value)
+
+
+def _entry(key: str, value: Any) -> str:
+    """``key = value`` of a table cell; an assumed quantity ``{symbol, value, unit, why}`` reads
+    ``m1 = 4 kg (assumed: ...)``, its symbol in brackets where it differs from the key."""
+    if not (isinstance(value, dict) and {"value", "unit"} <= value.keys()):
+        return f"{key} = {_text(value)}"
+    symbol = value.get("symbol", key)
+    name = key if symbol == key else f"{key} ({symbol})"
+    unit = "" if value["unit"] in ("", "-") else f" {value['unit']}"
+    why = f" ({value['why']})" if value.get("why") else ""
+    return f"{name} = {_text(value['value'])}{unit}{why}"
 
 
 def _default(fn: Any, name: str) -> Any:
