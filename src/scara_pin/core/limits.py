@@ -90,7 +90,8 @@ LIMITS: dict[str, Limit] = {
             "check_states",
             100_000,
             "states",
-            "random states of check_model, validate and robots --samples (100 000: about 40 s)",
+            "random states of check_model, validate and robots --samples (100 000: about 40 s for the "
+            "thesis arm, 2 min for the Panda)",
         ),
         Limit("chunk_rows", 100_000, "rows", "chunk_size of a sweep (rows per unit of work)"),
         Limit("workers", 256, "processes", "local worker processes of --workers N (sweep, tune)"),

@@ -147,8 +147,11 @@ def _text(value: Any) -> str:
 
 
 def _entry(key: str, value: Any) -> str:
-    """``key = value`` of a table cell; an assumed quantity ``{symbol, value, unit, why}`` reads
-    ``m1 = 4 kg (assumed: ...)``, its symbol in brackets where it differs from the key."""
+    """Return ``key = value`` of a table cell.
+
+    An assumed quantity ``{symbol, value, unit, why}`` reads ``m1 = 4 kg (assumed: ...)``, its
+    symbol in brackets where it differs from the key.
+    """
     if not (isinstance(value, dict) and {"value", "unit"} <= value.keys()):
         return f"{key} = {_text(value)}"
     symbol = value.get("symbol", key)
