@@ -5,11 +5,9 @@ interpreter), in an empty temporary working directory; any cell that raises fail
 The notebooks assert their own results (thesis reproduction, errata sizes, FLL agreement, the
 meshcat server being gone after ``close()``), so this is also an integration test.
 
-Time budget: all six together ≤ 90 s on the 2-core reference machine, measured ≈ 63 s
-(01 ≈ 5 s, 02 ≈ 4 s, 03 ≈ 7 s, 04 ≈ 15 s with its 48-plant Monte-Carlo, 05 ≈ 3 s, 06 ≈ 28 s
-with its tuning run and Dask sweep, kernel start-up included; 07 ≈ 27 s, the symbolic
-audit). The limits enforced here leave room for a slow CI runner: CELL_TIMEOUT per cell and
-NOTEBOOK_BUDGET per notebook. The executions are marked ``slow`` (``pytest -m "not slow"``
+Time budget: CELL_TIMEOUT per cell and NOTEBOOK_BUDGET per notebook, room for a slow CI runner
+(``pytest --durations=0 tests/test_notebooks.py`` gives each notebook's time; 06, with its
+tuning run and Dask sweep, and 07, the symbolic audit, are the longest). The executions are marked ``slow`` (``pytest -m "not slow"``
 skips them; the checks of the stored notebooks still run).
 
 Needs the test extra: nbclient, nbformat, ipykernel, pyfuzzylite for notebook 02, dask and
