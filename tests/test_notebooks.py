@@ -7,11 +7,11 @@ meshcat server being gone after ``close()``), so this is also an integration tes
 
 Time budget: CELL_TIMEOUT per cell and NOTEBOOK_BUDGET per notebook, room for a slow CI runner
 (``pytest --durations=0 tests/test_notebooks.py`` gives each notebook's time; 06, with its
-tuning run and Dask sweep, and 07, the symbolic audit, are the longest). The executions are marked ``slow`` (``pytest -m "not slow"``
-skips them; the checks of the stored notebooks still run).
+tuning run and Dask sweep, and 07, the symbolic audit, are the longest). The executions are
+marked ``slow`` (``pytest -m "not slow"`` skips them; the checks of the stored notebooks still run).
 
-Needs the test extra: nbclient, nbformat, ipykernel, pyfuzzylite for notebook 02, dask and
-scipy for notebook 06.
+Needs the test extra: nbclient, nbformat, ipykernel, pyfuzzylite for notebooks 02 and 09, dask and
+scipy for notebook 06, sympy for notebook 07.
 """
 
 from __future__ import annotations
