@@ -53,6 +53,9 @@ def test_ints_and_lists_are_normalised_to_floats() -> None:
         ("position_lower", (0.0, 0.0, 0.5), "must be below position_upper"),
         ("m2", "heavy", "must be a real number"),
         ("velocity_limit", (1.0, 2.0), "must be a real number"),
+        ("l1", "0.5", "must be a real number"),  # float() would read it
+        ("m3", True, "must be a real number"),  # float() would read it as 1 kg
+        ("gear_ratio", ("50", 50.0, 600.0), "must be a real number"),
     ],
 )
 def test_bad_values_raise_parameter_error(field: str, value: object, match: str) -> None:

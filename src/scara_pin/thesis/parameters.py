@@ -63,9 +63,16 @@ URDF_PATH: Path = Path(__file__).resolve().parent.parent / "urdf" / "scara.urdf"
 Triple = tuple[float, float, float]
 
 
+def _real(value: Any) -> float:
+    """``value`` as a float; text and bools are refused (``float("0.5")``, ``float(True)`` pass)."""
+    if isinstance(value, str | bytes | bool | np.bool_):
+        raise TypeError(f"a number, not {type(value).__name__}")
+    return float(value)
+
+
 def _triple(values: Any) -> Triple:
     a, b, c = values
-    return (float(a), float(b), float(c))
+    return (_real(a), _real(b), _real(c))
 
 
 @dataclass(frozen=True)
@@ -129,7 +136,7 @@ class ScaraParameters:
             value = getattr(self, f.name)
             try:
                 converted: float | Triple = (
-                    _triple(value) if isinstance(value, (tuple, list, np.ndarray)) else float(value)
+                    _triple(value) if isinstance(value, (tuple, list, np.ndarray)) else _real(value)
                 )
             except (TypeError, ValueError) as e:
                 raise ParameterError(
