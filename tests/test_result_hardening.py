@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -124,6 +123,21 @@ def test_bad_metadata_json(tmp_path: Path, metadata: str) -> None:
             np.array(np.inf),
             "format_version. is a 0-D float64 array, not a 0-D array of integers",
         ),
+        # v0.1: a version 1.7 or True read as 1, bytes joint names loaded as "b'joint1'"
+        (
+            "joint_names.npy",
+            np.array([b"joint1", b"joint2", b"joint3"]),
+            r"'joint_names' is a 1-D \|S6 array",
+        ),
+        (
+            "joint_names.npy",
+            np.array([1, 2, 3]),
+            "'joint_names' is a 1-D int64 array, not a 1-D array of str",
+        ),
+        ("format_version.npy", np.array(1.7), "'format_version' is a 0-D float64 array"),
+        ("format_version.npy", np.array(True), "'format_version' is a 0-D bool array"),
+        ("format_version.npy", np.array("1"), "'format_version' is a 0-D <U1 array"),
+        ("metadata.npy", np.array(b"{}"), r"'metadata' is a 0-D \|S2 array, not a 0-D array of str"),
     ],
 )
 def test_foreign_arrays_are_a_result_file_error(
@@ -240,35 +254,6 @@ def test_a_long_valid_name_is_written(tmp_path: Path) -> None:
     path = _result().save(tmp_path / name)
     assert SimulationResult.load(path) == _result()
     assert [p.name for p in tmp_path.iterdir()] == [name]
-
-
-@pytest.mark.parametrize(
-    ("member", "value", "message"),
-    [
-        ("joint_names.npy", np.array([b"joint1", b"joint2", b"joint3"]), "'joint_names' is a 1-D |S6 array"),
-        (
-            "joint_names.npy",
-            np.array([1, 2, 3]),
-            "'joint_names' is a 1-D int64 array, not a 1-D array of str",
-        ),
-        ("format_version.npy", np.array(1.7), "'format_version' is a 0-D float64 array"),
-        ("format_version.npy", np.array(True), "'format_version' is a 0-D bool array"),
-        ("format_version.npy", np.array("1"), "'format_version' is a 0-D <U1 array"),
-        ("metadata.npy", np.array(b"{}"), "'metadata' is a 0-D |S2 array, not a 0-D array of str"),
-    ],
-)
-def test_hand_crafted_members_of_the_wrong_kind_are_refused(
-    tmp_path: Path, member: str, value: NDArray[Any], message: str
-) -> None:
-    """v0.1: a version 1.7 or True read as 1, bytes joint names loaded as "b'joint1'"."""
-    path = _result().save(tmp_path / "run.npz")
-    members = _members(path)
-    buf = io.BytesIO()
-    np.save(buf, value)
-    members[member] = buf.getvalue()
-    _rezip(path, members)
-    with pytest.raises(ResultFileError, match=re.escape(message)):
-        SimulationResult.load(path)
 
 
 def test_a_duration_that_overflows_is_refused() -> None:
