@@ -541,7 +541,7 @@ def test_the_figure_comparison_tells_another_run_apart(robot: Robot) -> None:
             "mf.xyz",
             50,
             OutputPathError,
-            r"a figure is a \.png/\.avif/.*\.pdf/.* file, not '\.xyz'; name it e.g. 'mf\.png'",
+            r"a figure is a \.png/.*\.pdf/.* file, not '\.xyz'; name it e.g. 'mf\.png'",
         ),
         ("mf.png", "high", ParameterError, "dpi must be a finite number > 0, got 'high'"),
         ("mf.png", np.nan, ParameterError, "dpi must be a finite number > 0, got nan"),
