@@ -236,21 +236,49 @@ class _Family:
     index: NDArray[np.intp]  # positions of these terms in their variable
     params: FloatArray  # (k, m, 1): the rows of _family_row, one column per term
     kind: str  # "linear" (triangles, trapezoids), "gaussian", "gaussian2" or "bell"
+    quiet: bool = False  # no floating-point error anywhere on the points it is evaluated at
 
     @classmethod
-    def build(cls, terms: tuple[MembershipFunction, ...]) -> tuple[_Family, ...]:
+    def build(
+        cls, terms: tuple[MembershipFunction, ...], universe: tuple[float, float] | None = None
+    ) -> tuple[_Family, ...]:
+        """Return the families of ``terms``.
+
+        Given the ``universe`` their inputs are locked to, each smooth family is probed once
+        for floating-point errors there (:meth:`__call__`).
+        """
         out = []
         for kind in ("linear", "gaussian", "gaussian2", "bell"):
             idx = [k for k, t in enumerate(terms) if _kind(t) == kind]
             if idx:
                 rows = np.array([_family_row(terms[k]) for k in idx], dtype=np.float64)
                 params = _readonly(np.ascontiguousarray(rows.T[:, :, None]))
-                out.append(cls(_readonly(np.array(idx, dtype=np.intp)), params, kind))
+                family = cls(_readonly(np.array(idx, dtype=np.intp)), params, kind, kind == "linear")
+                out.append(family if universe is None else family._probed(universe))
         return tuple(out)
+
+    def _probed(self, universe: tuple[float, float]) -> _Family:
+        """Return the family, ``quiet`` if it raises no floating-point error on ``universe``.
+
+        A smooth membership's intermediate values grow with the distance to its centre (or are
+        0/0 at it): the extremes on [lo, hi] are at the ends and at the centres inside.
+        """
+        if self.quiet:
+            return self
+        lo, hi = universe
+        centres = np.clip(self.params[0 if self.kind != "gaussian2" else slice(0, 3, 2)].ravel(), lo, hi)
+        try:
+            with np.errstate(over="raise", divide="raise", invalid="raise"):
+                self._smooth(np.concatenate(([lo, hi], centres)))
+        except FloatingPointError:
+            return self
+        return _Family(self.index, self.params, self.kind, True)
 
     def __call__(self, x: FloatArray) -> FloatArray:
         """Memberships ``(m, n)`` at the finite points ``x`` of shape ``(n,)``."""
         if self.kind != "linear":
+            if self.quiet:  # probed on the universe the inputs are locked to
+                return self._smooth(x)
             # far from a narrow term the exponent overflows to inf and the membership is its
             # limit, 0 (exp(-inf), 1 / inf): no RuntimeWarning for it; gaussian2's unused
             # branch of np.where may be 0/0
@@ -336,7 +364,7 @@ class FuzzyInput:
         right = [isinstance(t, Trapezoid) and t.d == math.inf for t in terms]
         if any(left[1:]) or any(right[:-1]):
             raise ParameterError(f"{where}: only the first/last term may be a left/right shoulder")
-        object.__setattr__(self, "_families", _Family.build(terms))
+        object.__setattr__(self, "_families", _Family.build(terms, (lo, hi)))
         grid = np.sort(np.concatenate((np.linspace(lo, hi, _COVERAGE_GRID), edges[np.isfinite(edges)])))
         grid = grid[(grid >= lo) & (grid <= hi)]
         top = self._rows(grid).max(axis=0)
